@@ -9,7 +9,7 @@ include $(BUILD)/gen/raytracer.mk
 
 RT_SRC := examples/raytracer/raytracer.c examples/raytracer/leaf_test.c examples/common/sw_intersect.c \
           $(wildcard examples/raytracer/traverse_*.c)
-RT_DEPS := $(RT_SRC) examples/raytracer/scene.h examples/raytracer/leaf_test.h examples/raytracer/traversal.h \
+RT_DEPS := $(RT_SRC) $(wildcard examples/raytracer/*.h) \
            examples/common/sw_intersect.h examples/raytracer/build.mk $(BUILD)/gen/raytracer.mk
 RT_CFLAGS := -ffp-contract=off -I$(XRTI_ROOT)/examples/common
 RT_ARCH_rv32 := $(call rv_arch,rv32imf,ilp32f)

@@ -93,6 +93,29 @@ static inline int test_leaf(const scene *s, uint32_t first, uint32_t count, trac
     return 0;
 }
 
+/* A child left on the stack for later: as its parent node stores it (ref, count), and a lower bound
+ * of where the ray enters its box. */
+typedef struct {
+    uint32_t ref, count;
+    float entry;
+} pending_child;
+
+/* Pops the next pending child that the ray enters before t_max, the closest hit found since it was
+ * pushed (a child entered at or after it holds no closer hit): returns 1 with its ref and count, or
+ * 0 when the stack, from `stack` to *top, is empty. A pointer, not a depth: no index arithmetic. */
+static inline __attribute__((always_inline)) int pop_child(const pending_child *stack, pending_child **top,
+                                                           float t_max, uint32_t *ref, uint32_t *count)
+{
+    do {
+        if (*top == stack)
+            return 0;
+        --*top;
+    } while ((*top)->entry >= t_max);
+    *ref = (*top)->ref;
+    *count = (*top)->count;
+    return 1;
+}
+
 /* fmin.s and fmax.s: a NaN operand (0 * inf on a slab plane) gives the other one. The host version
  * differs at most in the sign of a zero, and box distances are only compared. (fminf would add a
  * library check for signalling NaNs to every call.) */

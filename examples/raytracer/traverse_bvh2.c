@@ -112,11 +112,6 @@ static inline __attribute__((always_inline)) unsigned node_hits(const float *nod
     return (unsigned)(e0 <= l0) | (unsigned)(e1 <= l1) << 1;
 }
 
-typedef struct {
-    uint32_t ref, count; /* a child as a node stores it */
-    float entry;         /* where the ray enters its box */
-} pending_child;
-
 /* The traversal for rays whose near planes sit at these byte offsets: trace() calls it with
  * constants, one copy per octant of directions, so that no plane address costs an add. */
 static inline __attribute__((always_inline)) int traverse(const scene *s, traced_ray *ray, query q, rti_hit *best,
@@ -130,8 +125,8 @@ static inline __attribute__((always_inline)) int traverse(const scene *s, traced
     const uint32_t *words = (const uint32_t *)s->bvh2;
     uint32_t ref = 0, count = 0; /* the root node */
 #endif
-    pending_child stack[STACK_DEPTH];
-    int depth = 0, best_index = -1;
+    pending_child stack[STACK_DEPTH], *top = stack;
+    int best_index = -1;
     float t_max = best->t = FAR; /* a copy of best->t that the compiler can keep in a register */
     for (;;) {
         if (count) {
@@ -151,7 +146,7 @@ static inline __attribute__((always_inline)) int traverse(const scene *s, traced
                         first = second, second = swap, enter1 = enter0;
                     }
 #endif
-                    stack[depth++] = (pending_child){second[0], second[COUNT(0) - REF(0)], enter1};
+                    *top++ = (pending_child){second[0], second[COUNT(0) - REF(0)], enter1};
                 } else if (hits == 2) {
                     first = second;
                 }
@@ -160,14 +155,8 @@ static inline __attribute__((always_inline)) int traverse(const scene *s, traced
                 continue;
             }
         }
-        /* Pop the next child that the ray enters before the closest hit found since it was pushed. */
-        do {
-            if (depth == 0)
-                return best_index;
-            depth--;
-        } while (stack[depth].entry >= t_max);
-        ref = stack[depth].ref;
-        count = stack[depth].count;
+        if (!pop_child(stack, &top, t_max, &ref, &count))
+            return best_index;
     }
 }
 

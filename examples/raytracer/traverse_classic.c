@@ -18,44 +18,36 @@ static inline float box_entry(const bvh_node *node, rti_vec3 o, rti_vec3 inv, fl
     return enter <= leave && leave >= 0 && enter < t_max ? enter : FAR;
 }
 
-typedef struct {
-    uint32_t node;
-    float entry; /* where the ray enters its box */
-} pending_node;
-
 int trace(const scene *s, traced_ray *ray, query q, rti_hit *best)
 {
     const rti_vec3 o = ray->block.ray.origin, d = ray->block.ray.direction;
     const rti_vec3 inv = {1.0f / d.x, 1.0f / d.y, 1.0f / d.z};
-    pending_node stack[STACK_DEPTH];
-    int depth = 0, best_index = -1;
+    pending_child stack[STACK_DEPTH], *top = stack;
+    int best_index = -1;
     best->t = FAR;
     if (box_entry(&s->nodes[0], o, inv, FAR) == FAR)
         return -1;
-    const bvh_node *node = &s->nodes[0];
+    uint32_t ref = s->nodes[0].first, count = s->nodes[0].count; /* a node's triangles, or its children's pair */
     for (;;) {
-        if (node->count) {
-            if (test_leaf(s, node->first, node->count, ray, q, best, &best_index))
+        if (count) {
+            if (test_leaf(s, ref, count, ray, q, best, &best_index))
                 return best_index;
         } else {
-            const bvh_node *left = &s->nodes[node->first], *right = left + 1;
+            const bvh_node *left = &s->nodes[ref], *right = left + 1;
             float t_left = box_entry(left, o, inv, best->t), t_right = box_entry(right, o, inv, best->t);
             if (t_left != FAR || t_right != FAR) {
                 int left_first = t_left <= t_right;
+                const bvh_node *near = left_first ? left : right, *far = left_first ? right : left;
                 float t_far = left_first ? t_right : t_left;
                 if (t_far != FAR)
-                    stack[depth++] = (pending_node){node->first + left_first, t_far};
-                node = left_first ? left : right;
+                    *top++ = (pending_child){far->first, far->count, t_far};
+                ref = near->first;
+                count = near->count;
                 continue;
             }
         }
-        /* Pop the next node that the ray enters before the closest hit found since it was pushed. */
-        do {
-            if (depth == 0)
-                return best_index;
-            depth--;
-        } while (stack[depth].entry >= best->t);
-        node = &s->nodes[stack[depth].node];
+        if (!pop_child(stack, &top, best->t, &ref, &count))
+            return best_index;
     }
 }
 
