@@ -10,14 +10,14 @@ PARTS = ("ray generation", "traversal and box tests", "leaf tests", "shading")
 
 PART_OF = {
     "primary_ray": "ray generation",  # raytracer.c: the camera ray of a pixel
+    "camera_row": "ray generation",  # its row's part, once per row (the columns' part: before the frame)
     "trace": "traversal and box tests",  # traverse_*.c: the traversal with its box tests inlined
     "leaf_test": "leaf tests",  # leaf_test.c, and the software tests it calls (sw_intersect.c)
     "sw_paper_intersect": "leaf tests",
     "sw_mt_intersect": "leaf tests",
     "sw_mt_attributes": "leaf tests",
     "xrtibvh_leaf": "leaf tests",  # traverse_xrtibvh.c: a leaf's triangles through rttri.s / rtany.s
-    "render_row": "shading",  # the pixel loop, the colour, the image writes (render_pixel inlined)
-    "render_pixel": "shading",
+    "render_row": "shading",  # the pixel loop, the colour, the image writes
     "lambert": "shading",  # normal, light, shadow ray set-up
     "sqrtf": "shading",  # libm's path for a negative operand, if the compiler calls it
 }
