@@ -10,7 +10,7 @@ import pytest
 from conftest import example
 from xrti.dse import dataflow
 from xrti.energy import cli, paper
-from xrti.energy.frame import accelerator_um2, frame_energy_report, measure_program
+from xrti.energy.frame import accelerator_um2, frame_energy_report, measure_program, plugin_counts
 from xrti.energy.model import ENERGY_FILE, PARTS, Breakdown, Model, load, run_energy
 
 pytestmark = pytest.mark.needs()  # pure Python, but for the real runs (marked)
@@ -183,6 +183,34 @@ def test_xrti2_triangle_tests_cost_rtiwts_steps_without_the_per_ray_shear():
     assert b.total == pytest.approx(sum(getattr(b, p) for p in PARTS))
     with pytest.raises(KeyError, match="FOO"):
         model.tests_energy("rtibvh", {"rttri.s": {"FOO": 1}})
+
+
+def test_xrti2_units_are_the_designs_behind_the_cycle_table():
+    """rtibvh's rows name rtibvh:free:FMA4x1p:DIV3x12i:CMP4x1p:MEM1x1p: 4 FMA x 1.0 + 3 dividers x 0.48 +
+    4 compares x 0.05 + 1 port x 0.05 = 5.69 FMA slices (spec/units.toml)."""
+    model = load()
+    assert accelerator_um2("rtibvh") == pytest.approx(5.69 * model.fma_um2)
+
+
+def test_trace_steps_cost_their_dataflows_operations_and_words():
+    """A node step: 16 words (a register write each, an SRAM word each), 12 subtractions and 12 products
+    (each with its result register), 15 compares (6 min/max per child, 2 verdicts, the order); a pop one
+    compare. By hand from spec/energy.toml: add 0.9, mul 3.7, cmp 0.196, register 1, SRAM word 5 pJ."""
+    model = load()
+    per_key = model.trace_step_pj()
+    assert per_key["node"] == (16, pytest.approx(16 * 1 + 12 * (0.9 + 1) + 12 * (3.7 + 1) + 15 * (0.196 + 1)))
+    assert per_key["pop"] == (0, pytest.approx(0.196 + 1))
+    assert per_key["rttri.s:EDGE"][0] == per_key["rttri.s:HIT"][0] == 9
+    assert per_key["rttri.s:HIT"][1] > per_key["rtany.s:HIT"][1] > per_key["rttri.s:EDGE"][1]  # 1/det, t, b1, b2
+    stats = {"harts": [{"hart": 0, "variant": "rtibvh", "exits": {"rttri.s": {"HIT": 0}, "rtany.s": {"HIT": 0}}},
+                       {"hart": 0, "variant": "rtitrace", "steps": {"node": 10, "pop": 4, "rttri.s:HIT": 1}}]}
+    counts = plugin_counts(stats)
+    b = run_energy(model, {"rttrace.s": 1}, 100, "rtitrace", None, counts, 0.0)
+    core = model.core_energy({"rttrace.s": 1}, "rtitrace")
+    assert b.data == pytest.approx(core.data + (10 * 16 + 9) * 5.0)
+    assert b.accelerator == pytest.approx(10 * per_key["node"][1] + 4 * per_key["pop"][1] + per_key["rttri.s:HIT"][1])
+    with pytest.raises(KeyError, match="node:FOO"):
+        model.trace_step_energy({"node:FOO": 1})
 
 
 @pytest.mark.needs("host", "plugin", "examples")

@@ -6,6 +6,9 @@ Spike (examples/raytracer, rv32imf builds): a design runs with the table `--emit
 RTI_CYCLES. Frame cycles as `rti render --cycles counted` counts them: 1 per instruction, each rti.s
 and rtild.s at its table's figure. The speedup is against sw_best's frame in the same run.
 The jobs run through xrti.parallel (--jobs, --scheduler); the table is the same however they ran.
+
+`run_timed_frame` is the same job on the in-Spike detailed RI5CY model (rv32imf): the frame's cycles
+(its render_row() calls), the plugin's statistics and the image, for Xrti 2's port and unit sweeps.
 """
 from __future__ import annotations
 
@@ -47,6 +50,30 @@ def run_frame(job: FrameJob) -> dict:
         raise RuntimeError(f"{job.name} frame failed ({run.returncode}): {run.stdout[-500:]}{run.stderr[-500:]}")
     counters = parse_counters(line)
     return counters | {"frame_cycles": frame_cycles(counters)}
+
+
+DETAILED_MODEL = "the in-Spike RI5CY model (detailed), rv32imf"
+
+
+def run_timed_frame(job: FrameJob) -> dict:
+    """The frame on the detailed RI5CY model under the job's cycle table: frame cycles, the plugin's
+    statistics of hart 0, the program's counters and the image file's bytes."""
+    from xrti.timing.ri5cy import timed_run
+
+    with tempfile.TemporaryDirectory(prefix="xrti-dse-timed-") as tmp:
+        scene, image, table = Path(tmp) / "scene", Path(tmp) / "image", None
+        scene.write_bytes(job.scene_image)
+        if job.cycles_table is not None:
+            table = Path(tmp) / "cycles.csv"
+            table.write_text(job.cycles_table)
+        run = timed_run(elf(job.variant, xlen=XLEN), variant=ISA_OF[job.variant], xlen=XLEN, window="render_row",
+                        args=(scene, image), cycles_table=table, timeout=3600)
+        line = next((l for l in run.stdout.splitlines() if l.startswith("counters ")), None)
+        if run.partial or line is None:
+            raise RuntimeError(f"{job.name} frame failed on the RI5CY model ({run.returncode}): "
+                               f"{run.stdout[-500:]}{run.stderr[-500:]}")
+        return {"frame_cycles": run.hart().window.cycles, "counters": parse_counters(line),
+                "stats": run.stats["harts"][0] if run.stats else {}, "image": image.read_bytes()}
 
 
 def frame_jobs(points, scene_name: str, size: int, emit_cycles) -> list[FrameJob]:

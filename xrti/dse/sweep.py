@@ -27,8 +27,8 @@ import numpy as np
 from tqdm import tqdm
 
 from xrti.numerics import core
-from xrti.dse import dataflow, xrti2
-from xrti.dse import frames
+from xrti.dse import dataflow, xrti2, xrtitrace
+from xrti.dse import frames, xrti2_sweep
 from xrti.energy import model as energy_model
 from xrti.dse import schedule
 from xrti.parallel import jobs as parallel
@@ -62,14 +62,16 @@ def parse_design(text: str, catalogue: schedule.Catalogue) -> Design:
             kind = next(k for k in xrti2.KINDS if label.startswith(k))
             count, grade = label[len(kind):].split("x")
             counts[kind] = (int(count), int(grade[:-1]), grade[-1] == "p")
-        if variant == xrti2.VARIANT:
+        if variant in (xrti2.VARIANT, xrtitrace.VARIANT):
             config = xrti2.config(catalogue, counts)
         else:
             config = catalogue.config({k: (n, catalogue.grade(k, *g)) for k, (n, *g) in counts.items()})
     except (ValueError, StopIteration, KeyError) as error:
         raise ValueError(f"cannot read design {text!r} (expected e.g. rtiwt:free:FMA4x1p:DIV3x7i:CMP1x1p or "
                          f"{xrti2.VARIANT}:free:FMA4x1p:DIV3x12i:CMP4x1p:MEM1x1p): {error}")
-    if variant not in (*core.VARIANTS, xrti2.VARIANT) or discipline not in schedule.DISCIPLINES:
+    if variant == xrtitrace.VARIANT and discipline != "free":
+        raise ValueError(f"design {text!r}: the trace unit's steps are free-scheduled only")
+    if variant not in (*core.VARIANTS, xrti2.VARIANT, xrtitrace.VARIANT) or discipline not in schedule.DISCIPLINES:
         raise ValueError(f"design {text!r}: unknown variant or discipline")
     return Design(variant, discipline, config)
 
@@ -395,18 +397,32 @@ def _front_2d(points: list[Point], x: str, y: str) -> list[Point]:
 
 # ---- closing the loop: a design's cycle table for the plugin ----
 
-def emit_xrti2_cycles(path: Path, design: Design, catalogue, base: Path = CYCLES) -> list[list[str]]:
-    """spec/cycles.csv with Xrti 2's rtray.s, rtnode.s, rttri.s and rtany.s rows replaced by the design's."""
-    mine = {(r[0], r[2]): r for r in xrti2.rows(design.config, design.discipline, catalogue, design.id)}
+DATAFLOW_TABLES = ("rtibvh_exit", xrtitrace.TABLE)  # every row of these tables comes from a dataflow
+
+
+def _replace_rows(path: Path, base: Path, mine: dict, variants) -> None:
+    """Write base with the rows of `variants` keyed (table, key) in `mine` replaced; every row of those
+    variants in DATAFLOW_TABLES must be one of mine, and each of mine must be in base."""
     with open(base, newline="") as f:
         rows = list(csv.reader(f))
-    listed = {(r[0], r[2]) for r in rows[1:] if r[1] == xrti2.VARIANT and (r[0] == "rtibvh_exit" or (r[0], r[2]) in mine)}
+    listed = {(r[0], r[2]) for r in rows[1:] if r[1] in variants and (r[0] in DATAFLOW_TABLES or (r[0], r[2]) in mine)}
     if listed != set(mine):
-        raise ValueError(f"{base} lists {sorted(listed)} for {xrti2.VARIANT}, the dataflows {sorted(mine)}")
-    rows = [mine.get((r[0], r[2]), r) if r[1] == xrti2.VARIANT else r for r in rows]
+        raise ValueError(f"{base} lists {sorted(listed)} for {', '.join(variants)}, the dataflows {sorted(mine)}")
+    rows = [mine.get((r[0], r[2]), r) if r[1] in variants else r for r in rows]
     with open(path, "w", newline="") as f:
         csv.writer(f, lineterminator="\n").writerows(rows)
-    return list(mine.values())
+
+
+def emit_xrti2_cycles(path: Path, design: Design, catalogue, base: Path = CYCLES) -> list[list[str]]:
+    """spec/cycles.csv with Xrti 2's rtray.s, rtnode.s, rttri.s and rtany.s rows replaced by the design's;
+    for a trace design (rtitrace) also its rtitrace_step rows: the walk runs on the same unit."""
+    units, label = design.config, design.id
+    rtibvh_label = f"{xrti2.VARIANT}:{label.split(':', 1)[1]}"
+    mine = xrti2.rows(units, design.discipline, catalogue, rtibvh_label)
+    if design.variant == xrtitrace.VARIANT:
+        mine += xrtitrace.rows(units, catalogue, label)
+    _replace_rows(path, base, {(r[0], r[2]): r for r in mine}, {r[1] for r in mine})
+    return mine
 
 
 def emit_cycles(path: Path, design: Design, catalogue, base: Path = CYCLES) -> schedule.Timing:
@@ -442,9 +458,14 @@ def parse_args(argv, catalogue):
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--variants", nargs="+", choices=core.VARIANTS, default=list(core.VARIANTS))
     parser.add_argument("--disciplines", nargs="+", choices=schedule.DISCIPLINES[1:], default=sweep["disciplines"])
-    for kind in schedule.ARITHMETIC:
-        parser.add_argument(f"--{kind.lower()}-counts", type=_counts, default=sweep[f"{kind}_count"],
-                            help=f"comma-separated {kind} unit counts to sweep (default {sweep[f'{kind}_count']})")
+    parser.add_argument("--family", choices=("xrti1", "xrti2"), default="xrti1",
+                        help="xrti1: RTI.S's datapath on test workloads (default); xrti2: Xrti 2's unit (rtibvh, "
+                             "rtitrace) over ports and unit counts, each design on a frame of --frames SCENE "
+                             "(xrti/dse/xrti2_sweep.py)")
+    for kind in (*schedule.ARITHMETIC, "MEM"):
+        defaults = f"{sweep.get(f'{kind}_count', '–')} (xrti1), {sweep['xrti2'][kind]} (xrti2)"
+        parser.add_argument(f"--{kind.lower()}-counts", type=_counts, default=None,
+                            help=f"comma-separated {kind} unit counts to sweep (default {defaults})")
     parser.add_argument("--workload", default="hardcases",
                         help="exit-path mix: hardcases (the accuracy suite, small), aimed (random rays aimed near "
                              "random triangles), or a CSV of variant,exit,special_div_waves,count")
@@ -459,11 +480,36 @@ def parse_args(argv, catalogue):
     parser.add_argument("--frames", metavar="SCENE",
                         help="also render SCENE in Spike under the front's designs (xrti/dse/frames.py): frames.md/csv")
     parser.add_argument("--frame-size", type=int, default=32, help="image width and height of --frames")
+    parser.add_argument("--xrti2-variants", nargs="+", choices=xrti2_sweep.VARIANTS, default=list(xrti2_sweep.VARIANTS),
+                        help="--family xrti2: the designs of the unit to sweep")
     parser.add_argument("--frame-designs", type=int, default=6,
                         help="how many front designs --frames renders (those with the fewest cycles per test)")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     parallel.add_arguments(parser)
-    return parser.parse_args(argv)
+    args = parser.parse_args(argv)
+    for kind in (*schedule.ARITHMETIC, "MEM"):
+        name = f"{kind.lower()}_counts"
+        if getattr(args, name) is None:
+            setattr(args, name, sweep["xrti2"][kind] if args.family == "xrti2" else sweep.get(f"{kind}_count"))
+    return args
+
+
+def xrti2_main(args, catalogue) -> int:
+    """--family xrti2: every design's frame of --frames on the detailed model."""
+    if not args.frames:
+        print("rti dse: --family xrti2 needs --frames SCENE", file=sys.stderr)
+        return 2
+    counts = {kind: getattr(args, f"{kind.lower()}_counts") for kind in xrti2.KINDS}
+    points = xrti2_sweep.designs(catalogue, args.xrti2_variants, counts)
+    try:
+        software, rows = xrti2_sweep.measure(args.frames, args.frame_size, points, catalogue, args.jobs,
+                                             args.scheduler, args.quiet)
+    except (MeshError, parallel.JobError, RuntimeError) as error:
+        print(f"rti dse: {error}", file=sys.stderr)
+        return 2
+    print(xrti2_sweep.write(args.out, software, rows))
+    print(f"wrote {args.out}/xrti2_designs.csv, xrti2.md, xrti2_pareto.png")
+    return 0
 
 
 def main(argv=None) -> int:
@@ -474,13 +520,15 @@ def main(argv=None) -> int:
             print("rti dse: --emit-cycles and --design go together", file=sys.stderr)
             return 2
         design = parse_design(args.design, catalogue)
-        if design.variant == xrti2.VARIANT:
+        if design.variant in (xrti2.VARIANT, xrtitrace.VARIANT):
             rows = emit_xrti2_cycles(args.emit_cycles, design, catalogue)
             print(f"wrote {args.emit_cycles}: {design.id}: " + ", ".join(f"{r[2]} {r[3]}" for r in rows))
             return 0
         t = emit_cycles(args.emit_cycles, design, catalogue)
         print(f"wrote {args.emit_cycles}: {design.id}: {_exits_text(t)}; special_div_wave_saving {t.saving}")
         return 0
+    if args.family == "xrti2":
+        return xrti2_main(args, catalogue)
 
     if args.workload in WORKLOADS:
         mixes = measured_mix(workload_words(args.workload, args.cases, args.seed), set(args.variants) | {"rti"})

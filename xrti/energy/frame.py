@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from xrti.energy.model import PARTS, Breakdown, Model, load, run_energy
+from xrti.energy.model import PARTS, STEPS, Breakdown, Model, load, run_energy
 from xrti.sim import spike
 
 HARDWARE = spike.VARIANTS  # variants with an accelerator: every family's, from spec/variants.toml
@@ -12,7 +12,9 @@ HARDWARE = spike.VARIANTS  # variants with an accelerator: every family's, from 
 
 def accelerator_um2(variant: str, model: Model | None = None) -> float:
     """The accelerator's area in um2: its family's units (spec/energy.toml [accelerator.units]) at
-    spec/units.toml's proxy areas; 0 for a software run, which needs no accelerator."""
+    spec/units.toml's proxy areas; 0 for a software run, which needs no accelerator. A family whose
+    units are `design = VARIANT` has the area of the design behind that variant's spec/cycles.csv rows
+    (its units, memory ports and, for the trace unit, its stack)."""
     if variant not in HARDWARE:
         return 0.0
     from xrti.dse import schedule
@@ -23,6 +25,10 @@ def accelerator_um2(variant: str, model: Model | None = None) -> float:
     entry = model.data["accelerator"]["units"].get(family)
     if entry is None:
         raise KeyError(f"spec/energy.toml has no [accelerator.units.{family}]: the units of {variant}'s family")
+    if "design" in entry:
+        from xrti.dse import xrti2_sweep
+
+        return xrti2_sweep.table_design(entry["design"]).area * model.fma_um2
     catalogue = schedule.load()
     if entry["units"] == "rtl":
         config = catalogue.rtl_config()
@@ -30,6 +36,20 @@ def accelerator_um2(variant: str, model: Model | None = None) -> float:
         config = catalogue.config({kind: (u["count"], catalogue.grade(kind, u["latency"]))
                                    for kind, u in entry["units"].items()})
     return schedule.area(config) * model.fma_um2
+
+
+def plugin_counts(stats: dict | None, hart: int = 0) -> dict | None:
+    """The plugin's counts of one hart ($RTI_STATS) for the energy model: its first extension's exit
+    counts ({exit: n}, or Xrti 2's {instruction: {exit: n}}), and the trace family's walk steps
+    ({rtitrace_step key: n}) under the key STEPS."""
+    entries = [h for h in (stats or {}).get("harts", []) if h["hart"] == hart]
+    if not entries:
+        return None
+    counts = dict(entries[0].get("exits", {}))
+    for entry in entries:
+        if "steps" in entry:
+            counts[STEPS] = entry["steps"]
+    return counts
 
 
 def run_breakdown(variant: str, by_class: dict, cycles: float, exits: dict | None, isa_variant: str | None = None,

@@ -17,6 +17,7 @@ from xrti.paths import ROOT
 
 ENERGY_FILE = ROOT / "spec" / "energy.toml"
 PARTS = ("core", "fetch", "data", "accelerator", "static")  # Breakdown's fields, in stacking order
+STEPS = "rtitrace_step"  # the key of the trace unit's walk steps among a run's plugin counts
 
 
 @dataclass(frozen=True)
@@ -156,10 +157,12 @@ class Model:
         return energy
 
     def test_exit_energy(self, variant: str, instruction: str) -> dict[str, float]:
-        """{exit: pJ} of a test whose dataflow is another variant's ([accelerator.tests])."""
+        """{exit: pJ} of a test whose dataflow is another variant's ([accelerator.tests]; a variant with
+        `uses = OTHER` runs OTHER's tests)."""
         from xrti.dse import dataflow
 
-        entry = self.data["accelerator"].get("tests", {}).get(variant, {}).get(instruction)
+        tests = self.data["accelerator"].get("tests", {})
+        entry = tests.get(tests.get(variant, {}).get("uses", variant), {}).get(instruction)
         if entry is None:
             raise KeyError(f"{ENERGY_FILE} has no [accelerator.tests.{variant}.\"{instruction}\"]")
         per_exit = self.exit_energy(dataflow.describe(entry["dataflow"]), set(entry.get("per_ray", ())))
@@ -177,9 +180,38 @@ class Model:
 
     def tests_energy(self, variant: str, exits: dict[str, dict[str, int]]) -> float:
         """pJ of a run's tests counted per instruction ({instruction: {exit: count}}, as Xrti 2's
-        statistics give them)."""
+        statistics give them); the trace unit's steps (key STEPS) are trace_step_energy's."""
         return sum(_weighted(self.test_exit_energy(variant, insn), counts, f"{variant} {insn}")
-                   for insn, counts in exits.items() if any(counts.values()))
+                   for insn, counts in exits.items() if insn != STEPS and any(counts.values()))
+
+    def trace_step_pj(self) -> dict[str, tuple[int, float]]:
+        """{rtitrace_step key: (data words read, pJ in the unit)} of one step of the trace unit: the
+        operations of its dataflow (xrti/dse/xrtitrace.py) to its exit in program order, each with its
+        result register; a word read costs a register write here and an SRAM word in the data part."""
+        from xrti.dse import xrtitrace
+
+        per_key = {}
+        for prefix, graph in xrtitrace.step_graphs().items():
+            loads = {n.name for n in graph.nodes if n.unit == "MEM"}
+            words, seen = {}, 0
+            for node in graph.nodes:
+                seen += node.name in loads
+                if node.exit:
+                    words[node.exit] = max(words.get(node.exit, 0), seen)
+            words[graph.hit_exit] = seen
+            register = self.energy["register"]
+            for exit_name, pj in self.exit_energy(graph, skip=loads).items():
+                per_key[xrtitrace.step_key(prefix, exit_name)] = (words[exit_name], pj + words[exit_name] * register)
+        return per_key
+
+    def trace_step_energy(self, steps: dict[str, int]) -> tuple[float, float]:
+        """(data-memory pJ, accelerator pJ) of a run's trace steps ({rtitrace_step key: count})."""
+        per_key = self.trace_step_pj()
+        unknown = {k for k, n in steps.items() if n} - set(per_key)
+        if unknown:
+            raise KeyError(f"trace steps {sorted(unknown)} have no dataflow in xrti/dse/xrtitrace.py")
+        words = sum(n * per_key[k][0] for k, n in steps.items() if n)
+        return words * self.energy["sram_32b"], sum(n * per_key[k][1] for k, n in steps.items() if n)
 
 
 def _weighted(per_exit: dict[str, float], exits: dict[str, int], what: str) -> float:
@@ -214,6 +246,10 @@ def run_energy(model: Model, by_class: dict, cycles: float, variant: str | None,
     """A whole run: its instructions, its tests (rti.s: graph and {exit: count}; Xrti 2:
     {instruction: {exit: count}}), and the leakage of the core plus accelerator_um2 over its cycles."""
     total = model.core_energy(by_class, variant)
+    if exits and STEPS in exits:  # the trace unit's walk steps
+        data, unit = model.trace_step_energy(exits[STEPS])
+        total.data += data
+        total.accelerator += unit
     if exits and any(isinstance(v, dict) for v in exits.values()):  # per instruction: Xrti 2's statistics
         total.accelerator += model.tests_energy(variant, exits)
     elif graph is not None and exits:

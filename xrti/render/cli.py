@@ -29,7 +29,7 @@ from pathlib import Path
 from xrti.parallel import jobs as parallel
 from xrti.paths import BUILD
 from xrti.render import mesh as mesh_module
-from xrti.energy.frame import energy_fields, frame_energy
+from xrti.energy.frame import energy_fields, frame_energy, plugin_counts
 from xrti.render.frame import (DEFAULT_VARIANTS, ISA_OF, SOFTWARE, VARIANTS, XLENS, Frame, counters_line, elf,
                                read_frame, render_frame)
 from xrti.render.images import difference_map, image_difference, same_bits, write_montage, write_parts_chart, write_png
@@ -62,8 +62,7 @@ def detailed_frame(variant: str, scene_path: Path, size, workdir: Path, xlen: st
                 for key, count in hart.window.classes.items()}
     measured = Measured("detailed", ISA_NAME[xlen], hart.window.cycles, parts["leaf tests"], run.instructions_per_s,
                         by_class=by_class, parts=parts)
-    exits = run.stats["harts"][0]["exits"] if run.stats else None
-    return read_frame(image, size, counters, run.wall_s, exits), measured
+    return read_frame(image, size, counters, run.wall_s, plugin_counts(run.stats)), measured
 
 
 def modelled_cycles(model: str, variant: str, scene_path: Path, frame: Frame, counts: Frame, workdir: Path,

@@ -1,0 +1,211 @@
+"""The trace unit's steps (rttrace.s, rtocc.s: the BVH2 walk inside the unit) and its rtitrace_step rows.
+
+rttrace.s / rtocc.s (the trace family, ISA token xrtitrace) run on Xrti 2's unit (xrti/dse/xrti2.py) plus a walker and a
+stack of STACK entries. One instruction costs `start` + the sum of its steps + `end` (spec/cycles.csv
+table rtitrace_step); each step's figure is a schedule of its dataflow on the design's units, memory
+ports included, counted from the step's first word request to the next step's first request:
+
+- node: the 16 node words (the 12 box words first, then refs and counts), xrti2.node()'s two box tests
+  and near-first order, the push of the farther child, the choice of the next step. The next address
+  depends on this test (pointer chasing), so nothing of the next node overlaps it.
+- pop: one stack entry. The stack is a flip-flop register file in the unit, read combinationally (a
+  SIMPLE operation), then its entry distance compared with t_max (one CMP operation): culled or not.
+- rttri.s:<EXIT>, rtany.s:<EXIT>: one triangle of a leaf, xrti2.triangle()'s dataflow to the check of
+  its exit path. Modelled WITHOUT overlap between consecutive triangles (conservative): triangle i+1's
+  words are requested only once triangle i's outcome is known. An overlapping unit would issue them
+  as soon as the port is free; it then has to order the hit record's updates (a closer hit's t_max
+  feeds triangle i+1's FARTHER check) and keep rd's bits exact, which the core's sequential
+  semantics do not describe. bench/xrti2_frame.py reports each design's distance to the memory floor,
+  which bounds what overlap could still win.
+- start: the FSM's accept and issue cycles (spec/units.toml [fsm]) to the root's first request;
+  end: its verdict and output cycles to retirement.
+
+The dataflows are executable with xrti.numerics.fp32 (tests/test_dse_xrtitrace.py runs whole walks
+with them and compares them with the core through ctypes where they compute).
+"""
+from __future__ import annotations
+
+import tomllib
+from functools import cache
+
+from xrti.dse import dataflow, schedule, xrti2
+from xrti.dse.dataflow import Dataflow
+from xrti.paths import ROOT
+
+VARIANT = "rtitrace"
+TABLE = "rtitrace_step"
+INSTRUCTIONS = {"rttrace.s": "rttri.s", "rtocc.s": "rtany.s"}  # each walk's triangle test (its row prefix)
+NODE_WORDS, BOX_WORDS = 16, 12
+STACK_BITS = 96  # an entry as the trace core keeps it: the child's ref, count and entry distance, 32 bits each
+HIT, INCOMPLETE = 1, 2  # x[rd] bits
+DEFAULT_COUNTS = xrti2.DEFAULT_COUNTS  # the same unit as rtibvh's: the walk adds a walker and the stack
+NEXT, PUSH = "next", "push"  # the node step's outputs: the next step, and the pushed farther child
+
+
+def _next_step(rd: int, ref: int, count: int) -> tuple:
+    if not rd & 3:
+        return ("pop",)
+    return ("leaf", ref, count) if count else ("node", ref)
+
+
+OPERATIONS = {
+    **xrti2.OPERATIONS,
+    "stack_read": lambda entry: entry,  # the top entry's entry distance: a register-file read
+    "push": lambda rd, ref, count, entry: (ref, count, entry) if rd & 3 == 3 else None,
+    "next_step": _next_step,
+}
+
+
+# ---- the steps' dataflows ----
+
+def node_step() -> Dataflow:
+    """One inner node: rtnode.s's 12 box words and tests, then the 4 ref/count words, push and next."""
+    test = xrti2.node()
+    g = Dataflow(VARIANT, "node", list(test.nodes))
+    ref0, ref1, count0, count1 = (g.add(f"n{i}", "MEM", "load", f"node.w{i}") for i in range(BOX_WORDS, NODE_WORDS))
+    near_ref = g.add("near.ref", "SIMPLE", "select", "near_is_1", ref1, ref0)
+    near_count = g.add("near.count", "SIMPLE", "select", "near_is_1", count1, count0)
+    far_ref = g.add("far.ref", "SIMPLE", "select", "near_is_1", ref0, ref1)
+    far_count = g.add("far.count", "SIMPLE", "select", "near_is_1", count0, count1)
+    push = g.add(PUSH, "SIMPLE", "push", "rd", far_ref, far_count, "far_entry")
+    g.outputs = {**test.outputs, PUSH: push, NEXT: g.add(NEXT, "SIMPLE", "next_step", "rd", near_ref, near_count)}
+    return g
+
+
+def pop_step() -> Dataflow:
+    """One popped entry: live when its entry distance is below t_max (the walk skips the others)."""
+    g = Dataflow(VARIANT, "pop")
+    entry = g.add("top.entry", "SIMPLE", "stack_read", "stack.entry")
+    g.outputs = {"live": g.add("live", "CMP", "less", entry, "s.t_max")}
+    return g
+
+
+def triangle_step(instruction: str) -> Dataflow:
+    """One triangle of a leaf: Xrti 2's triangle test of the walk (rttri.s for rttrace.s, rtany.s for rtocc.s)."""
+    return xrti2.describe(INSTRUCTIONS[instruction])
+
+
+# ---- units, area ----
+
+@cache
+def spec_constants() -> dict:
+    """The trace family's constants (spec/xrti.toml [family.xrtitrace.constants]): stack, step_limit, ..."""
+    return tomllib.loads((ROOT / "spec" / "xrti.toml").read_text())["family"]["xrtitrace"]["constants"]
+
+
+def stack_entries() -> int:
+    return spec_constants()["stack"]
+
+
+def config(catalogue: schedule.Catalogue, counts: dict | None = None) -> tuple:
+    return xrti2.config(catalogue, counts)
+
+
+@cache
+def stack_area() -> float:
+    """The stack's area proxy: STACK entries x STACK_BITS bits at spec/units.toml [storage.stack_bit]."""
+    per_bit = tomllib.loads(schedule.UNITS_FILE.read_text())["storage"]["stack_bit"]["area"]
+    return stack_entries() * STACK_BITS * per_bit
+
+
+def area(units) -> float:
+    """Xrti 2's units and ports, plus the stack."""
+    return xrti2.area(units) + stack_area()
+
+
+# ---- cycles ----
+
+def step_cycles(graph: Dataflow, units) -> dict[str, int]:
+    """Per exit path: cycles from the step's first request (cycle 0) to the next step's first request,
+    on a free list schedule. An exit ends the step when its check completes (the rest is not issued);
+    the graph's last exit when everything has."""
+    finish = schedule.list_schedule(graph.nodes, units, schedule.priorities(graph, units))
+    exits: dict[str, int] = {}
+    for n in graph.nodes:
+        if n.exit:
+            exits[n.exit] = max(exits.get(n.exit, 0), finish[n.name])
+    exits[graph.hit_exit] = max(finish.values())
+    return exits
+
+
+def step_graphs() -> dict[str, Dataflow]:
+    """The dataflow of each kind of step: node, pop, and each walk's triangle test (rttri.s, rtany.s)."""
+    return {"node": node_step(), "pop": pop_step(), **{test: triangle_step(insn) for insn, test in INSTRUCTIONS.items()}}
+
+
+def step_key(kind: str, exit_name: str) -> str:
+    """The rtitrace_step key of a step: node, pop, or a triangle test's exit path (rttri.s:HIT)."""
+    return kind if exit_name == kind else f"{kind}:{exit_name}"
+
+
+def step_table(units, catalogue: schedule.Catalogue) -> dict[str, int]:
+    """{rtitrace_step key: cycles} of a design."""
+    fsm = catalogue.fsm
+    table = {"start": fsm.accept + fsm.issue}
+    for kind, graph in step_graphs().items():
+        table |= {step_key(kind, exit_name): c for exit_name, c in step_cycles(graph, units).items()}
+    return table | {"end": fsm.verdict + fsm.output}
+
+
+def design_id(units) -> str:
+    return f"{VARIANT}:free:" + ":".join(u.label for u in units if u.kind in xrti2.KINDS)
+
+
+def rows(units, catalogue: schedule.Catalogue, label: str | None = None) -> list[list[str]]:
+    """spec/cycles.csv rows (table, variant, key, cycles, source) of the rtitrace_step table."""
+    source = (f"rti dse design {label or design_id(units)}: free schedule of xrti/dse/xrtitrace.py on "
+              f"spec/units.toml, area proxy {area(units):.2f} (stack of {stack_entries()} entries "
+              f"{stack_area():.2f})")
+    return [[TABLE, VARIANT, key, str(cycles), source] for key, cycles in step_table(units, catalogue).items()]
+
+
+# ---- a whole walk with the dataflows (the reference for the core's rttrace.s / rtocc.s) ----
+
+def walk(state: dict, nodes, triangles, instruction: str = "rttrace.s"):
+    """rttrace.s / rtocc.s executed step by step with the dataflows, in the trace core's order (a full
+    stack drops the farther child; STEP_LIMIT steps end the walk): (rd, the hit record {t_max, b1, b2,
+    primitive} or None, the steps as rtitrace_step keys). nodes: 16-word rows; triangles: 9-word rows;
+    state: from xrti2.load_ray. rd bit 0: a hit recorded; bit 1: INCOMPLETE."""
+    constants = spec_constants()
+    state, stack, steps, rd, record = dict(state), [], [], 0, None
+    node_graph, pop_graph, tri_graph = node_step(), pop_step(), triangle_step(instruction)
+    prefix, any_hit, current = INSTRUCTIONS[instruction], instruction == "rtocc.s", ("node", 0)
+
+    def run(graph, inputs, key):
+        if len(steps) == constants["step_limit"]:
+            raise StopIteration
+        result, values = dataflow.run(graph, inputs, OPERATIONS)
+        steps.append(key if key else f"{prefix}:{result.exit}")
+        return result, values
+
+    try:
+        while True:
+            if current[0] == "node":
+                _, values = run(node_graph, xrti2.test_inputs(state, "node", nodes[current[1]]), "node")
+                pushed, current = values[PUSH], values[NEXT]
+                if pushed is not None:
+                    if len(stack) < constants["stack"]:
+                        stack.append(pushed)
+                    else:
+                        rd |= INCOMPLETE
+                if current[0] != "pop":
+                    continue
+            else:
+                _, first, count = current
+                for i in range(first, first + count):
+                    result, values = run(tri_graph, xrti2.test_inputs(state, "tri", triangles[i]), None)
+                    if result.hit:
+                        if any_hit:
+                            return HIT, record, steps
+                        rd |= HIT
+                        state["s.t_max"] = values["t_max"]
+                        record = {"t_max": values["t_max"], "b1": values["b1"], "b2": values["b2"], "primitive": i}
+            current = None
+            while stack and current is None:
+                ref, count, entry = stack.pop()
+                _, values = run(pop_graph, {"stack.entry": entry, "s.t_max": state["s.t_max"]}, "pop")
+                current = (("leaf", ref, count) if count else ("node", ref)) if values["live"] else None
+            if current is None:
+                return rd, record, steps
+    except StopIteration:
+        return rd | INCOMPLETE, record, steps
