@@ -32,7 +32,9 @@ frame_counters counters;
 static rti_vec3 add(rti_vec3 a, rti_vec3 b) { return (rti_vec3){a.x + b.x, a.y + b.y, a.z + b.z}; }
 static rti_vec3 sub(rti_vec3 a, rti_vec3 b) { return (rti_vec3){a.x - b.x, a.y - b.y, a.z - b.z}; }
 static rti_vec3 scale(rti_vec3 a, float s) { return (rti_vec3){a.x * s, a.y * s, a.z * s}; }
-static float dot(rti_vec3 a, rti_vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+/* Fused by explicit fmaf() (fmadd.s; libm's correctly rounded fmaf on the host: the same bits). */
+static rti_vec3 mul_add(rti_vec3 a, float s, rti_vec3 b) { return (rti_vec3){fmaf(a.x, s, b.x), fmaf(a.y, s, b.y), fmaf(a.z, s, b.z)}; }
+static float dot(rti_vec3 a, rti_vec3 b) { return fmaf(a.z, b.z, fmaf(a.y, b.y, a.x * b.x)); }
 
 static void init_ray(traced_ray *r, rti_vec3 origin, rti_vec3 direction)
 {
@@ -70,11 +72,12 @@ static __attribute__((noinline, noclone)) void primary_ray(const scene_header *h
 
 /* ---- shading ---- */
 
+/* The vertex normals interpolated at the hit, not normalised: lambert() takes its length and the
+ * light's distance with one division. */
 static rti_vec3 barycentric_normal(const rti_triangle *n, const rti_hit *hit)
 {
     float b0 = 1.0f - hit->b1 - hit->b2;
-    rti_vec3 sum = add(add(scale(n->p0, b0), scale(n->p1, hit->b1)), scale(n->p2, hit->b2));
-    return scale(sum, 1.0f / sqrtf(dot(sum, sum)));
+    return mul_add(n->p2, hit->b2, mul_add(n->p1, hit->b1, scale(n->p0, b0)));
 }
 
 /* The light lies above every triangle (xrti/render/ places it so), so a shadow ray from a surface
@@ -89,19 +92,25 @@ static int shadowed(const scene *s, rti_vec3 point, rti_vec3 to_light)
 }
 
 /* The Lambert term at the hit: cos(normal, light), 0 when facing away or in shadow. Not inlined:
- * shading is a frame part of its own (xrti/render/parts.py). */
+ * shading is a frame part of its own (xrti/render/parts.py). The cosine is dot(normal, to_light)
+ * over both lengths, whose product is divided once; the sign alone decides whether to go on. (RI5CY
+ * divides and takes square roots in 12 cycles, during which no other FPU instruction completes.) */
 static __attribute__((noinline, noclone)) float lambert(const scene *s, const traced_ray *primary, int index, const rti_hit *hit)
 {
     const rti_ray *ray = &primary->block.ray;
     rti_vec3 normal = barycentric_normal(&s->normals[index], hit);
     if (dot(normal, ray->direction) > 0)
         normal = scale(normal, -1.0f); /* shade the side the ray sees */
-    rti_vec3 point = add(ray->origin, scale(ray->direction, hit->t));
+    rti_vec3 point = mul_add(ray->direction, hit->t, ray->origin);
     rti_vec3 to_light = sub(s->header->light, point);
-    float cosine = dot(normal, to_light) / sqrtf(dot(to_light, to_light));
-    if (!(cosine > 0))
+    float facing = dot(normal, to_light);
+    if (!(facing > 0))
         return 0;
-    return shadowed(s, add(point, scale(normal, s->header->shadow_bias)), to_light) ? 0 : cosine;
+    float light_distance = sqrtf(dot(to_light, to_light));
+    float inverse_lengths = 1.0f / (sqrtf(dot(normal, normal)) * light_distance);
+    /* along the unit normal: shadow_bias / |normal| = shadow_bias * light_distance * inverse_lengths */
+    rti_vec3 start = mul_add(normal, s->header->shadow_bias * light_distance * inverse_lengths, point);
+    return shadowed(s, start, to_light) ? 0 : facing * inverse_lengths;
 }
 
 /* The colour channel c in [0, 1] as a byte, rounded; 0 for NaN (fmax.s gives the other operand). */
@@ -128,6 +137,7 @@ static __attribute__((noinline, noclone)) void render_row(const scene *s, camera
     uint8_t *rgb = out->rgb + 3 * first;
     int32_t *hit_index = out->hit_index + first;
     float *t = out->t + first;
+    const uint8_t background[3] = {to_byte(h->background.x), to_byte(h->background.y), to_byte(h->background.z)};
     camera_row(h, y, c);
     for (unsigned x = 0; x < width; x++) {
         traced_ray primary;
@@ -145,12 +155,14 @@ static __attribute__((noinline, noclone)) void render_row(const scene *s, camera
             counters.primary_hit_tri_tests += counters.tri_tests - tri_before;
         }
 #endif
-        rti_vec3 colour = h->background;
-        if (index >= 0)
-            colour = scale(s->albedo[index], h->ambient + (1.0f - h->ambient) * lambert(s, &primary, index, &hit));
-        rgb[3 * x] = to_byte(colour.x);
-        rgb[3 * x + 1] = to_byte(colour.y);
-        rgb[3 * x + 2] = to_byte(colour.z);
+        if (index >= 0) {
+            rti_vec3 colour = scale(s->albedo[index], fmaf(1.0f - h->ambient, lambert(s, &primary, index, &hit), h->ambient));
+            rgb[3 * x] = to_byte(colour.x);
+            rgb[3 * x + 1] = to_byte(colour.y);
+            rgb[3 * x + 2] = to_byte(colour.z);
+        } else {
+            memcpy(&rgb[3 * x], background, 3);
+        }
         hit_index[x] = index;
         t[x] = hit.t;
     }
