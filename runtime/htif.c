@@ -2,6 +2,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "xrti_runtime.h"
 
@@ -64,6 +65,16 @@ long xrti_host_read_all(int fd, void *buf, size_t len)
 long xrti_host_write(int fd, const void *buf, size_t len) { return htif_syscall(SYS_write, fd, (uintptr_t)buf, len, 0, 0); }
 
 int xrti_host_close(int fd) { return htif_syscall(SYS_close, fd, 0, 0, 0, 0); }
+
+/* From the heap between .bss and the stacks (link.ld), through picolibc's sbrk, which malloc shares. */
+void *xrti_alloc(size_t size)
+{
+    size_t pad = -(uintptr_t)sbrk(0) & 15;
+    if (size > PTRDIFF_MAX - 16)
+        return 0;
+    char *block = sbrk((ptrdiff_t)(pad + size));
+    return block == (char *)-1 ? 0 : block + pad;
+}
 
 /* The console, line-buffered: one HTIF round trip per line rather than per character. */
 static char line[256];

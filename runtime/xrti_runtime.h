@@ -1,4 +1,4 @@
-/* The bare-metal runtime's interface: HTIF exit and host files, traps, secondary harts. */
+/* The bare-metal runtime's interface: HTIF exit and host files, uncleared memory, traps, secondary harts. */
 #ifndef XRTI_RUNTIME_H
 #define XRTI_RUNTIME_H
 
@@ -27,5 +27,10 @@ long xrti_host_read(int fd, void *buf, size_t len);
 long xrti_host_read_all(int fd, void *buf, size_t len); /* until len bytes or end of file: the bytes read */
 long xrti_host_write(int fd, const void *buf, size_t len);
 int xrti_host_close(int fd);
+
+/* `size` bytes for the rest of the run, 16-byte aligned and not cleared; 0 if the heap is full.
+ * For buffers a program fills itself (a scene read from a file): picolibc's malloc clears every
+ * block it returns, millions of instructions for a mesh-sized buffer. Never freed. */
+void *xrti_alloc(size_t size);
 
 #endif

@@ -26,3 +26,20 @@ def die_once(job):
         marker.write_text(str(os.getpid()))
         os._exit(1)
     return value * 10
+
+
+def render_tile_dying_once(job):
+    """xrti.render.cli.run_variant(tile); the first time a tile marked as the victim runs, its worker
+    process dies after the tile's Spike run, before a result is returned. Every start is logged."""
+    from xrti.render import cli
+
+    tile, victim, directory = job
+    directory = Path(directory)
+    with open(directory / "starts", "a") as log:
+        log.write(f"{victim}\n")
+    result = cli.run_variant(tile)
+    marker = directory / "killed"
+    if victim and not marker.exists():
+        marker.write_text(str(os.getpid()))
+        os._exit(1)
+    return result

@@ -1,5 +1,6 @@
-/* xrti_runtime.h's host files on a POSIX host, so the ray tracer runs unchanged outside Spike. */
+/* xrti_runtime.h's host files and memory on a POSIX host, so the ray tracer runs unchanged outside Spike. */
 #include <fcntl.h>
+#include <stdlib.h>
 #include <unistd.h>
 
 #include "xrti_runtime.h"
@@ -9,3 +10,4 @@ int xrti_host_open(const char *path) { return open(path, O_RDONLY); }
 long xrti_host_read(int fd, void *buf, size_t len) { return read(fd, buf, len); }
 long xrti_host_write(int fd, const void *buf, size_t len) { return write(fd, buf, len); }
 int xrti_host_close(int fd) { return close(fd); }
+void *xrti_alloc(size_t size) { return malloc(size); }

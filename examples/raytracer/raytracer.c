@@ -1,7 +1,11 @@
 /* A bare-metal ray tracer for Spike: primary rays (closest hit), one shadow ray per lit point
  * (any hit), Lambert shading with interpolated vertex normals.
  *
- *   raytracer <scene image> <output image>      (formats: scene.h)
+ *   raytracer <scene image> <output image> [first_row row_count]      (formats: scene.h)
+ *
+ * With a row range the program renders only those rows (an image tile) and writes only them, so
+ * tiles run as independent jobs add up to the whole frame: the same pixels, and the same cycles and
+ * counters, since the measured window is render_row and each row's work does not depend on the others.
  *
  * The leaf test (leaf_test.c) and the BVH traversal (traversal.h, one traverse_*.c per traversal)
  * differ between builds, each in files of their own: this file compiles to the same code for every
@@ -168,12 +172,13 @@ static __attribute__((noinline, noclone)) void render_row(const scene *s, camera
     }
 }
 
-/* Prints "row <n> <height>" after each row: the host turns it into a progress bar. Returns the
- * instructions the rows took (RISC-V; each row's count includes its call and one csrr). */
-static unsigned long render(const scene *s, camera *c, const image *out)
+/* Rows first_row .. first_row + rows - 1. Prints "row <n> <rows>" after each row: the host turns it
+ * into a progress bar. Returns the instructions the rows took (RISC-V; each row's count includes its
+ * call and one csrr). */
+static unsigned long render(const scene *s, camera *c, unsigned first_row, unsigned rows, const image *out)
 {
     unsigned long instructions = 0;
-    for (unsigned y = 0; y < s->header->height; y++) {
+    for (unsigned y = first_row; y < first_row + rows; y++) {
 #if defined(__riscv)
         unsigned long start = read_instret();
         render_row(s, c, y, out);
@@ -181,7 +186,7 @@ static unsigned long render(const scene *s, camera *c, const image *out)
 #else
         render_row(s, c, y, out);
 #endif
-        printf("row %u %u\n", y + 1, (unsigned)s->header->height);
+        printf("row %u %u\n", y + 1 - first_row, rows);
     }
     return instructions;
 }
@@ -212,7 +217,7 @@ static int load_scene(const char *path, scene *s)
     size_t bvh2 = header.bvh2_count * sizeof(bvh2_node), nodes = header.node_count * sizeof(bvh_node);
     size_t triangles = header.triangle_count * sizeof(rti_triangle), albedo = header.triangle_count * sizeof(rti_vec3);
     size_t arrays = bvh2 + nodes + 2 * triangles + albedo;
-    char *memory = malloc(sizeof header + (BVH2_ALIGN - 1) + arrays);
+    char *memory = xrti_alloc(sizeof header + (BVH2_ALIGN - 1) + arrays);
     if (!memory) {
         printf("raytracer: %s is too large\n", path);
         return 0;
@@ -234,12 +239,13 @@ static int load_scene(const char *path, scene *s)
     return 1;
 }
 
-static int write_image(const char *path, const image *out, size_t pixels)
+/* Writes the `pixels` pixels from pixel `first` on (a tile's rows, or the whole image). */
+static int write_image(const char *path, const image *out, size_t first, size_t pixels)
 {
     int fd = xrti_host_create(path);
-    int ok = fd >= 0 && xrti_host_write(fd, out->rgb, 3 * pixels) == (long)(3 * pixels) &&
-             xrti_host_write(fd, out->hit_index, 4 * pixels) == (long)(4 * pixels) &&
-             xrti_host_write(fd, out->t, 4 * pixels) == (long)(4 * pixels);
+    int ok = fd >= 0 && xrti_host_write(fd, out->rgb + 3 * first, 3 * pixels) == (long)(3 * pixels) &&
+             xrti_host_write(fd, out->hit_index + first, 4 * pixels) == (long)(4 * pixels) &&
+             xrti_host_write(fd, out->t + first, 4 * pixels) == (long)(4 * pixels);
     if (fd >= 0)
         xrti_host_close(fd);
     return ok;
@@ -282,18 +288,36 @@ static void print_counters(void)
 #endif
 }
 
+/* A row number of argv: decimal digits only. */
+static int parse_row(const char *text, unsigned long *value)
+{
+    char *end;
+    if (*text < '0' || *text > '9')
+        return 0;
+    *value = strtoul(text, &end, 10);
+    return *end == 0;
+}
+
 int main(int argc, char **argv)
 {
     scene s;
-    if (argc != 3) {
-        printf("usage: raytracer <scene image> <output image>\n");
+    if (argc != 3 && argc != 5) {
+        printf("usage: raytracer <scene image> <output image> [first_row row_count]\n");
         return 2;
     }
     if (!load_scene(argv[1], &s))
         return 2;
-    size_t pixels = (size_t)s.header->width * s.header->height;
-    image out = {malloc(3 * pixels), malloc(4 * pixels), malloc(4 * pixels)};
-    camera c = {malloc(s.header->width * sizeof(rti_vec3)), {0, 0, 0}};
+    unsigned height = s.header->height;
+    unsigned long first_row = 0, rows = height;
+    if (argc == 5 && (!parse_row(argv[3], &first_row) || !parse_row(argv[4], &rows) || rows == 0 ||
+                      first_row >= height || rows > height - first_row)) {
+        printf("raytracer: rows %s %s are not a range within the image's %u rows\n", argv[3], argv[4], height);
+        return 2;
+    }
+    /* The whole image's arrays, so render_row's indexing is the same for a tile as for the frame. */
+    size_t pixels = (size_t)s.header->width * height;
+    image out = {xrti_alloc(3 * pixels), xrti_alloc(4 * pixels), xrti_alloc(4 * pixels)};
+    camera c = {xrti_alloc(s.header->width * sizeof(rti_vec3)), {0, 0, 0}};
     if (!out.rgb || !out.hit_index || !out.t || !c.column) {
         printf("raytracer: no memory for a %zu-pixel image\n", pixels);
         return 2;
@@ -301,17 +325,17 @@ int main(int argc, char **argv)
     camera_columns(s.header, c.column);
 #if defined(__riscv)
     machine_counts start = read_machine_counts();
-    unsigned long instructions = render(&s, &c, &out);
+    unsigned long instructions = render(&s, &c, first_row, rows, &out);
     machine_counts end = read_machine_counts();
     print_counters();
     printf(" instret=%lu rti=%lu rtild=%lu accelerator_cycles=%lu\n", instructions, end.rti - start.rti,
            end.rtild - start.rtild, end.accelerator_cycles - start.accelerator_cycles);
 #else
-    render(&s, &c, &out);
+    render(&s, &c, first_row, rows, &out);
     print_counters();
     printf("\n");
 #endif
-    if (!write_image(argv[2], &out, pixels)) {
+    if (!write_image(argv[2], &out, first_row * s.header->width, rows * s.header->width)) {
         printf("raytracer: cannot write %s\n", argv[2]);
         return 2;
     }

@@ -52,6 +52,7 @@ typedef struct {
 
 /* The output image, top row first: width * height RGB bytes; width * height int32, the triangle each
  * primary ray hit (an index into the scene's arrays) or -1; width * height float32, the t of that hit
- * (3e38 for a miss), so that a bit-exact comparison sees more than 8-bit colours. */
+ * (3e38 for a miss), so that a bit-exact comparison sees more than 8-bit colours. A run given a row
+ * range writes the same for its rows only, with height = the range's row count. */
 
 #endif

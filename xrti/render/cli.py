@@ -17,6 +17,8 @@ instant and needs only the frames' counters.
 
 Each scene x variant frame is an independent job: `--jobs N` runs them on N local processes,
 `--scheduler tcp://host:port` on a Dask cluster (xrti/parallel/); the report and images are the same.
+`--tiles N` splits each frame into N row ranges, each a job of its own (xrti/render/tiles.py), with the
+same report and images again.
 """
 from __future__ import annotations
 
@@ -30,8 +32,9 @@ from xrti.parallel import jobs as parallel
 from xrti.paths import BUILD
 from xrti.render import mesh as mesh_module
 from xrti.energy.frame import energy_fields, frame_energy, plugin_counts
+from xrti.render import tiles as tiling
 from xrti.render.frame import (DEFAULT_VARIANTS, ISA_OF, SOFTWARE, VARIANTS, XLENS, Frame, counters_line, elf,
-                               read_frame, render_frame)
+                               program_args, read_frame, render_frame, tile_size)
 from xrti.render.images import difference_map, image_difference, same_bits, write_montage, write_parts_chart, write_png
 from xrti.render.parts import frame_parts
 from xrti.render.reference import reference_render
@@ -43,14 +46,16 @@ from xrti.render.scene import build_scene
 ISA_NAME = {"rv32": "rv32imf", "rv64": "rv64gc"}  # examples/raytracer/build.mk
 
 
-def detailed_frame(variant: str, scene_path: Path, size, workdir: Path, xlen: str, quiet: bool) -> tuple[Frame, Measured]:
-    """The measured build's frame on the in-Spike RI5CY model (spike-ext/ri5cy): one Spike run gives
-    the image, the frame's cycles (the render_row() calls) and the cycles per function (the parts)."""
+def detailed_frame(variant: str, scene_path: Path, size, workdir: Path, xlen: str, quiet: bool,
+                   rows: tuple[int, int] | None = None) -> tuple[Frame, Measured]:
+    """The measured build's frame (or its tile `rows`) on the in-Spike RI5CY model (spike-ext/ri5cy): one
+    Spike run gives the image, the frame's cycles (the render_row() calls) and the cycles per function
+    (the parts)."""
     from xrti.timing.ri5cy import timed_run
 
     image = workdir / f"{variant}-spike.img"
     run = timed_run(elf(variant, xlen=xlen), variant=ISA_OF[variant], xlen=xlen, window="render_row",
-                    args=(scene_path, image), progress=not quiet)
+                    args=program_args(scene_path, image, rows), progress=not quiet)
     counters = counters_line(run.stdout)
     if run.partial or counters is None:
         raise RuntimeError(f"{variant}: the frame on the RI5CY model failed or stopped early "
@@ -62,11 +67,11 @@ def detailed_frame(variant: str, scene_path: Path, size, workdir: Path, xlen: st
                 for key, count in hart.window.classes.items()}
     measured = Measured("detailed", ISA_NAME[xlen], hart.window.cycles, parts["leaf tests"], run.instructions_per_s,
                         by_class=by_class, parts=parts)
-    return read_frame(image, size, counters, run.wall_s, plugin_counts(run.stats)), measured
+    return read_frame(image, tile_size(size, rows), counters, run.wall_s, plugin_counts(run.stats)), measured
 
 
 def modelled_cycles(model: str, variant: str, scene_path: Path, frame: Frame, counts: Frame, workdir: Path,
-                    xlen: str, quiet: bool) -> Measured:
+                    xlen: str, quiet: bool, rows: tuple[int, int] | None = None) -> Measured:
     """The frame under the counted or fast model; counts is the counting build's run of it."""
     if model == "counted":
         return Measured(model, ISA_NAME[xlen], frame_cycles(frame.counters), leaf_cycles(counts.counters),
@@ -76,7 +81,7 @@ def modelled_cycles(model: str, variant: str, scene_path: Path, frame: Frame, co
     def window(function):
         summary = cycles.measure(elf(variant, xlen=xlen), mode=model, variant=ISA_OF[variant], xlen=xlen,
                                  window=function, progress=not quiet,
-                                 args=(scene_path, workdir / f"{variant}-cycles.img"))
+                                 args=program_args(scene_path, workdir / f"{variant}-cycles.img", rows))
         return summary["modes"][model]
 
     whole = window("render_row")
@@ -105,7 +110,8 @@ def _progress_bar(label: str, quiet: bool):
 
 @dataclass(frozen=True)
 class VariantJob:
-    """One variant's frame of one scene: a job of xrti.parallel (it carries the scene image itself)."""
+    """One variant's frame of one scene, or a tile of it: a job of xrti.parallel (it carries the scene
+    image itself)."""
     label: str
     scene_image: bytes
     size: tuple[int, int]
@@ -114,6 +120,7 @@ class VariantJob:
     host_check: bool
     xlen: str
     quiet: bool  # no per-row progress (the job layer shows progress per job)
+    rows: tuple[int, int] | None = None  # a tile: (first row, row count); None: the whole frame
 
 
 @dataclass
@@ -132,20 +139,33 @@ def run_variant(job: VariantJob) -> VariantRun:
         scene_path = workdir / f"{job.label}.scene"
         scene_path.write_bytes(job.scene_image)
         if job.cycle_model == "detailed":
-            frame, measured = detailed_frame(job.variant, scene_path, job.size, workdir, job.xlen, job.quiet)
+            frame, measured = detailed_frame(job.variant, scene_path, job.size, workdir, job.xlen, job.quiet,
+                                             job.rows)
         else:
             update, close = _progress_bar(f"{job.label} {job.variant}", job.quiet)
-            frame = render_frame(scene_path, job.size, job.variant, "spike", workdir, update, job.xlen)
+            frame = render_frame(scene_path, job.size, job.variant, "spike", workdir, update, job.xlen, job.rows)
             close()
         update, close = _progress_bar(f"{job.label} {job.variant} counts", job.quiet)
-        counts = render_frame(scene_path, job.size, job.variant, "profile", workdir, update, job.xlen)
+        counts = render_frame(scene_path, job.size, job.variant, "profile", workdir, update, job.xlen, job.rows)
         close()
         if job.cycle_model != "detailed":
             measured = modelled_cycles(job.cycle_model, job.variant, scene_path, frame, counts, workdir, job.xlen,
-                                       job.quiet)
-        host_equal = (same_bits(frame, render_frame(scene_path, job.size, job.variant, "host", workdir))
+                                       job.quiet, job.rows)
+        host_equal = (same_bits(frame, render_frame(scene_path, job.size, job.variant, "host", workdir,
+                                                    rows=job.rows))
                       if job.host_check else None)
     return VariantRun(frame, counts, measured, host_equal)
+
+
+def join_tiles(runs: list[VariantRun]) -> VariantRun:
+    """One frame's run from its tiles' runs, top to bottom."""
+    if len(runs) == 1:
+        return runs[0]
+    frame = tiling.join_frames([r.frame for r in runs])
+    measured = tiling.join_measured([r.measured for r in runs], [r.frame.wall_s for r in runs])
+    host = [r.host_equal for r in runs]
+    return VariantRun(frame, tiling.join_frames([r.counts for r in runs]), measured,
+                      None if None in host else all(host))
 
 
 def _label(name: str) -> str:
@@ -153,10 +173,12 @@ def _label(name: str) -> str:
 
 
 def render_scenes(names, size: int, variants, out: Path, cycle_model: str = "detailed", host_check: bool = True,
-                  quiet: bool = False, xlen: str = "rv32", workers: int = 1, scheduler: str | None = None) -> list[Row]:
+                  quiet: bool = False, xlen: str = "rv32", workers: int = 1, scheduler: str | None = None,
+                  tiles: int = 1) -> list[Row]:
     """Every scene through every variant; writes the PNGs and montages into out, returns the report rows.
-    The scenes and reference renders are made here; the scene x variant frames are independent jobs
-    (xrti.parallel: in this process, on `workers` local processes or on a Dask scheduler's cluster)."""
+    The scenes and reference renders are made here; the scene x variant frames, each in `tiles` row
+    ranges, are independent jobs (xrti.parallel: in this process, on `workers` local processes or on a
+    Dask scheduler's cluster)."""
     out.mkdir(parents=True, exist_ok=True)
     prepared = {}
     for name in names:
@@ -167,11 +189,15 @@ def render_scenes(names, size: int, variants, out: Path, cycle_model: str = "det
         prepared[label] = (scene, *reference_render(scene))
         write_png(out / f"{label}-reference.png", prepared[label][1])
     serial = workers == 1 and not scheduler
+    ranges = {label: tiling.row_ranges(scene.size[1], tiles) if tiles > 1 else [None]
+              for label, (scene, _, _) in prepared.items()}
     job_list = [VariantJob(label, scene.to_bytes(), scene.size, variant, cycle_model, host_check, xlen,
-                           quiet or not serial)
-                for label, (scene, _, _) in prepared.items() for variant in variants]
-    runs = iter(parallel.run(run_variant, job_list, workers=workers, scheduler=scheduler, label="frames",
-                             names=[f"{j.label} {j.variant}" for j in job_list], quiet=quiet or serial))
+                           quiet or not serial, rows)
+                for label, (scene, _, _) in prepared.items() for variant in variants for rows in ranges[label]]
+    names = [f"{j.label} {j.variant}" + (f" rows {j.rows[0]}-{sum(j.rows) - 1}" if j.rows else "") for j in job_list]
+    tile_runs = iter(parallel.run(run_variant, job_list, workers=workers, scheduler=scheduler, label="frames",
+                                  names=names, quiet=quiet or serial))
+    runs = iter([join_tiles([next(tile_runs) for _ in ranges[label]]) for label in prepared for _ in variants])
     rows = []
     for label, (scene, ref_rgb, ref_hit) in prepared.items():
         images, differences, scene_rows, parts = {"reference (fp64)": ref_rgb}, {}, [], {}
@@ -212,6 +238,8 @@ def main(argv=None) -> int:
     parser.add_argument("--no-host-check", action="store_true", help="skip the host build's bit-exact comparison")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     parallel.add_arguments(parser)
+    parser.add_argument("--tiles", type=int, default=1, metavar="N",
+                        help="split each frame into N row ranges, each a job of its own (default 1: whole frames)")
     args = parser.parse_args(argv)
     variants = VARIANTS if args.variants == "all" else tuple(args.variants.split(","))
     unknown = [v for v in variants if v not in VARIANTS]
@@ -219,9 +247,11 @@ def main(argv=None) -> int:
         parser.error(f"unknown variant(s) {', '.join(unknown)}; choose from {', '.join(VARIANTS)}")
     if args.jobs < 1:
         parser.error("--jobs needs at least 1")
+    if args.tiles < 1:
+        parser.error("--tiles needs at least 1")
     try:
         rows = render_scenes(args.scenes, args.size, variants, args.out, args.cycles, not args.no_host_check,
-                             args.quiet, args.xlen, args.jobs, args.scheduler)
+                             args.quiet, args.xlen, args.jobs, args.scheduler, args.tiles)
     except (mesh_module.MeshError, parallel.JobError) as error:
         print(f"rti render: {error}", file=sys.stderr)
         return 2

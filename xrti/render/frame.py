@@ -44,8 +44,20 @@ def host_program(variant: str) -> Path:
     return BUILD / "host" / f"raytracer-{variant}"
 
 
-def spike_command(variant: str, scene_path: Path, image_path: Path, profile: bool = False, xlen: str = "rv32") -> list[str]:
-    return spike.command(elf(variant, profile, xlen), variant=ISA_OF[variant], xlen=xlen, args=(scene_path, image_path))
+def program_args(scene_path: Path, image_path: Path, rows: tuple[int, int] | None = None) -> tuple:
+    """The ray tracer's arguments; rows = (first row, row count): only that tile of the image."""
+    return (scene_path, image_path, *(rows or ()))
+
+
+def tile_size(size: tuple[int, int], rows: tuple[int, int] | None) -> tuple[int, int]:
+    """(width, height) of the image a run with `rows` writes."""
+    return (size[0], rows[1]) if rows else size
+
+
+def spike_command(variant: str, scene_path: Path, image_path: Path, profile: bool = False, xlen: str = "rv32",
+                  rows: tuple[int, int] | None = None) -> list[str]:
+    return spike.command(elf(variant, profile, xlen), variant=ISA_OF[variant], xlen=xlen,
+                         args=program_args(scene_path, image_path, rows))
 
 
 def parse_counters(line: str) -> dict:
@@ -92,9 +104,10 @@ def read_frame(image_path: Path, size: tuple[int, int], counters: dict, wall_s: 
 
 
 def render_frame(scene_path: Path, size, variant: str, where: str, workdir: Path, progress=None,
-                 xlen: str = "rv32") -> Frame:
-    """where: 'spike' (the measured build), 'profile' (Spike, the counting build) or 'host'."""
+                 xlen: str = "rv32", rows: tuple[int, int] | None = None) -> Frame:
+    """where: 'spike' (the measured build), 'profile' (Spike, the counting build) or 'host'; rows: a
+    tile (first row, row count) of the frame of `size`."""
     image = workdir / f"{variant}-{where}.img"
-    command = ([str(host_program(variant)), str(scene_path), str(image)] if where == "host"
-               else spike_command(variant, scene_path, image, profile=where == "profile", xlen=xlen))
-    return run_program(command, image, size, progress)
+    command = ([str(host_program(variant)), *map(str, program_args(scene_path, image, rows))] if where == "host"
+               else spike_command(variant, scene_path, image, profile=where == "profile", xlen=xlen, rows=rows))
+    return run_program(command, image, tile_size(size, rows), progress)
