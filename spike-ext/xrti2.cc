@@ -55,6 +55,8 @@ const ri5cy::custom_insn* const timing_of[OPS] = {&timing::rtray_s,  &timing::rt
 
 hart_t& hart_of(processor_t* p) { return *static_cast<hart_t*>(p->get_extension(EXTENSION)); }
 
+std::vector<hart_t*> by_hart;  // each hart's object, registered when Spike attaches it
+
 // n words at x[rs1], all loaded before any is used, so a fault changes no state (precise trap).
 template <unsigned N>
 void load_words(processor_t* p, reg_t base, reg_t align, uint32_t (&words)[N]) {
@@ -123,8 +125,12 @@ insn_desc_t describe(uint32_t match, uint32_t mask) {
 
 }  // namespace
 
+hart_t* on_hart(const processor_t* p) { return p->get_id() < by_hart.size() ? by_hart[p->get_id()] : nullptr; }
+
 std::vector<insn_desc_t> hart_t::get_instructions(const processor_t& proc) {
   hart = proc.get_id();
+  if (by_hart.size() <= unsigned(hart)) by_hart.resize(hart + 1);
+  by_hart[hart] = this;
   return {describe<op::ray>(MATCH_RTRAY_S, MASK_RTRAY_S),        describe<op::save>(MATCH_RTSAVE, MASK_RTSAVE),
           describe<op::restore>(MATCH_RTRESTORE, MASK_RTRESTORE), describe<op::node>(MATCH_RTNODE_S, MASK_RTNODE_S),
           describe<op::tri>(MATCH_RTTRI_S, MASK_RTTRI_S),         describe<op::any>(MATCH_RTANY_S, MASK_RTANY_S),

@@ -61,4 +61,8 @@ class hart_t : public extension_t {
   int hart = -1;
 };
 
+// The Xrti 2 state of the hart, or nullptr when rtibvh is not enabled on it: the trace family
+// (xrtitrace.cc) walks with this hart's ray state and needs it.
+hart_t* on_hart(const processor_t* p);
+
 }  // namespace xrti2

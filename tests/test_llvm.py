@@ -22,7 +22,7 @@ PATCH_DIR = ROOT / "llvm-patch"
 BUILD_SH = PATCH_DIR / "build.sh"
 STOCK_MC = Path("/usr/lib/llvm-19/bin/llvm-mc")   # Debian's unpatched 19.1.7
 TRIPLES = ["riscv32", "riscv64"]
-FAMILIES = spec.extensions()
+FAMILIES = ("xrti", "xrtibvh")  # the families the patch covers (not yet xrtitrace)
 # Each family's feature description, as the patches define it (RISCVFeatures.td).
 FEATURE = {"xrti": "'XRti' (Ray-Triangle Intersection)",
            "xrtibvh": "'XRtiBvh' (Ray State, BVH Node and Triangle Tests)"}

@@ -131,6 +131,20 @@ def variants(family: str | None = None) -> dict[str, Variant]:
     return {n: v for n, v in load().variants.items() if family is None or v.family == family}
 
 
+def enabled_with(name: str) -> tuple[str, ...]:
+    """The variants Spike enables to run `name`: one of each family its family requires on the same
+    hart (the ISA tokens of spec/xrti.toml `requires`; base extensions such as F are the ISA's), then
+    `name` itself. A required family must have a single variant."""
+    table = load()
+    token = table.families[table.variants[name].family].extension
+    requires = spec.load()["extension"]["requires"] if token == spec.extensions()[0] else spec.family(token).get("requires", [])
+    out = []
+    for family in (f for f in table.families.values() if f.extension in requires):
+        (only,) = variants(family.name)
+        out.append(only)
+    return (*out, name)
+
+
 def frames() -> dict[str, Frame]:
     return load().frames
 

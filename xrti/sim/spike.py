@@ -37,10 +37,11 @@ def command(elf, variant: str = "rti", xlen: str = "rv64", enable: str = "isa", 
     cmd = [str(spike_binary())]
     if enable is not None:
         cmd.append(f"--extlib={PLUGIN}")
+    enabled = variant_table.enabled_with(variant)  # with the families it requires (xrtitrace: xrtibvh)
     if enable == "isa":
-        cmd.append(f"--isa={ISA[xlen]}_{variant_table.variants()[variant].isa}")
+        cmd.append("_".join([f"--isa={ISA[xlen]}", *(variant_table.variants()[v].isa for v in enabled)]))
     elif enable == "extension":
-        cmd += [f"--isa={ISA[xlen]}", f"--extension={variant}"]
+        cmd += [f"--isa={ISA[xlen]}", *(f"--extension={v}" for v in enabled)]
     elif enable is None:
         cmd.append(f"--isa={ISA[xlen]}")
     else:

@@ -1,0 +1,112 @@
+// librti: the trace family for Spike (spec/xrtitrace.md): the extension rtitrace (ISA token xrtitrace).
+//   rttrace.s rd, (rs1), rs2   walk the BVH2 at x[rs1], closest hit over the triangles at x[rs2]
+//   rtocc.s rd, (rs1), rs2     the same walk, any hit (shadow rays)
+// The walk is core/xrtitrace.c on the hart's Xrti 2 ray state (rtibvh must be enabled on the hart:
+// without it both are illegal). The core works on a copy of the state and commits at the end, so a
+// faulting node or triangle word traps precisely with no state changed.
+
+#include <riscv/extension.h>
+#include <riscv/mmu.h>
+#include <riscv/trap.h>
+
+#include <vector>
+
+#include "custom.h"
+#include "disasm_operands.h"
+#include "plugin.h"
+#include "xrti2_hart.h"
+#include "xrti_encoding.h"
+#include "xrti_variants.h"
+#include "xrtitrace_hart.h"
+
+namespace xrtitrace {
+
+using namespace xrti_plugin;
+
+namespace {
+
+// The core's constants and result bits are the spec's.
+static_assert(XRTITRACE_STACK == XRTITRACE_CONSTANTS_STACK && XRTITRACE_STEP_LIMIT == XRTITRACE_CONSTANTS_STEP_LIMIT &&
+              XRTITRACE_NODE_BYTES == XRTITRACE_CONSTANTS_NODE_BYTES &&
+              XRTITRACE_TRIANGLE_BYTES == XRTITRACE_CONSTANTS_TRIANGLE_BYTES);
+static_assert(XRTITRACE_HIT == 1 << XRTITRACE_RESULT_HIT && XRTITRACE_INCOMPLETE == 1 << XRTITRACE_RESULT_INCOMPLETE);
+
+constexpr reg_t NODE_ALIGN = 64, WORD_ALIGN = 4;
+const ri5cy::custom_insn* const timing_of[OPS] = {&ri5cy::spec::xrtitrace::rttrace_s, &ri5cy::spec::xrtitrace::rtocc_s};
+
+hart_t& hart_of(processor_t* p) { return *static_cast<hart_t*>(p->get_extension(EXTENSION)); }
+
+// The walk's reads, through the hart's MMU. A faulting word ends the walk; its address is kept so
+// the instruction can raise the same trap once the core has returned (nothing committed).
+struct memory_port {
+  processor_t* p;
+  reg_t fault = 0;
+};
+
+int read_words(void* memory, uint64_t address, unsigned n, uint32_t* words) {
+  memory_port& m = *static_cast<memory_port*>(memory);
+  for (unsigned i = 0; i < n; i++) {
+    uint64_t a = address + 4 * i;
+    if (m.p->get_xlen() == 32) a = reg_t(sreg_t(int32_t(a)));  // addresses wrap at 2^XLEN, as x registers hold them
+    try {
+      words[i] = m.p->get_mmu()->load<uint32_t>(a);
+    } catch (trap_t&) {
+      m.fault = a;
+      return 1;
+    }
+  }
+  return 0;
+}
+
+template <op OP, bool LOGGED, bool RVE>
+reg_t execute(processor_t* p, insn_t insn, reg_t pc) {
+  xrti2::hart_t* ray = xrti2::on_hart(p);
+  if (!ray) throw trap_illegal_instruction(insn.bits());  // xrtitrace requires xrtibvh on the hart
+  hart_t& ext = hart_of(p);
+  require_register(insn, insn.rd(), RVE);
+  require_register(insn, insn.rs1(), RVE);
+  require_register(insn, insn.rs2(), RVE);
+  const reg_t nodes = p->get_state()->XPR[insn.rs1()], triangles = p->get_state()->XPR[insn.rs2()];
+  if (nodes & (NODE_ALIGN - 1)) throw trap_load_address_misaligned(false, nodes, 0, 0);
+  if (triangles & (WORD_ALIGN - 1)) throw trap_load_address_misaligned(false, triangles, 0, 0);
+  memory_port memory{p};
+  xrtitrace_tally steps{};
+  uint32_t rd = 0;
+  if (xrtitrace_walk(&ray->state, nodes, triangles, OP == op::occ, read_words, &memory, xrtitrace_count_step, &steps,
+                     &rd))
+    p->get_mmu()->load<uint32_t>(memory.fault);  // raises the walk's trap; the state is unchanged
+  const unsigned accelerator_cycles = ext.count(OP, rd, steps);
+  write_x_register(p, insn.rd(), rd, LOGGED);
+  ri5cy::retire_custom(p, insn, pc, *timing_of[unsigned(OP)], accelerator_cycles);
+  return pc + 4;
+}
+
+template <op OP>
+insn_desc_t describe(uint32_t match, uint32_t mask) {
+  return {match, mask,
+          execute<OP, false, false>, execute<OP, false, false>, execute<OP, false, true>, execute<OP, false, true>,
+          execute<OP, true, false>, execute<OP, true, false>, execute<OP, true, true>, execute<OP, true, true>};
+}
+
+}  // namespace
+
+std::vector<insn_desc_t> hart_t::get_instructions(const processor_t& proc) {
+  hart = proc.get_id();
+  return {describe<op::trace>(MATCH_RTTRACE_S, MASK_RTTRACE_S), describe<op::occ>(MATCH_RTOCC_S, MASK_RTOCC_S)};
+}
+
+std::vector<disasm_insn_t*> hart_t::get_disasms(const processor_t*) {
+  using namespace disasm_operand;
+  return {new disasm_insn_t("rttrace.s", MATCH_RTTRACE_S, MASK_RTTRACE_S, {&x_rd, &x_rs1_address, &x_rs2}),
+          new disasm_insn_t("rtocc.s", MATCH_RTOCC_S, MASK_RTOCC_S, {&x_rd, &x_rs1_address, &x_rs2})};
+}
+
+namespace {
+extension_t* make_extension() { return new hart_t(); }  // one object per hart, beside the hart's rtibvh
+}  // namespace
+
+}  // namespace xrtitrace
+
+#define REGISTER(name, core, rtl) REGISTER_EXTENSION(name, xrtitrace::make_extension)
+XRTI2TRACE_VARIANTS(REGISTER)
+#undef REGISTER

@@ -1,0 +1,68 @@
+// The trace family's per-hart part (xrtitrace_hart.h): cycle figures, statistics.
+#include "xrtitrace_hart.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "plugin.h"
+#include "xrti_variants.h"
+
+namespace xrtitrace {
+
+using namespace xrti_plugin;
+
+#define EXTENSION_NAME(name, core, rtl) #name
+const char* const EXTENSION = XRTI2TRACE_VARIANTS(EXTENSION_NAME);  // the family's one variant (spec/variants.toml)
+#undef EXTENSION_NAME
+const char* const mnemonics[OPS] = {"rttrace.s", "rtocc.s"};
+static const char* const TRIANGLE_FORMS[2] = {"rttri.s", "rtany.s"};  // the test each walk runs per triangle
+static const char* const TABLE = "rtitrace_step";
+
+static cycle_table load_cycles() {
+  const auto rows = cycle_rows(TABLE, EXTENSION);
+  cycle_table table;
+  table.start = cycle_row(rows, TABLE, EXTENSION, "start");
+  table.node = cycle_row(rows, TABLE, EXTENSION, "node");
+  table.pop = cycle_row(rows, TABLE, EXTENSION, "pop");
+  table.end = cycle_row(rows, TABLE, EXTENSION, "end");
+  for (unsigned form = 0; form < 2; form++)
+    for (unsigned e = 0; e < XRTI2_TRI_EXITS; e++)
+      table.triangle[form][e] =
+          cycle_row(rows, TABLE, EXTENSION, std::string(TRIANGLE_FORMS[form]) + ":" + xrti2_triangle_exit_name(e));
+  return table;
+}
+
+hart_t::hart_t() : cycles(load_cycles()) { add_statistics([this] { return statistics_json(); }); }
+
+unsigned hart_t::count(op o, uint32_t rd, const xrtitrace_tally& steps) {
+  const unsigned form = unsigned(o);
+  unsigned total = cycles.start + steps.nodes * cycles.node + steps.pops * cycles.pop + cycles.end;
+  for (unsigned e = 0; e < XRTI2_TRI_EXITS; e++) {
+    total += steps.triangle_exits[e] * cycles.triangle[form][e];
+    stats.triangle_exits[form][e] += steps.triangle_exits[e];
+  }
+  stats.executed[form]++;
+  stats.cycles[form] += total;
+  stats.incomplete[form] += (rd & XRTITRACE_INCOMPLETE) != 0;
+  stats.nodes += steps.nodes;
+  stats.pops += steps.pops;
+  stats.max_depth = std::max<uint64_t>(stats.max_depth, steps.max_depth);
+  return total;
+}
+
+std::string hart_t::statistics_json() const {
+  if (hart < 0) return "";  // never attached to a hart
+  std::ostringstream out;
+  out << "{\"hart\": " << hart << ", \"variant\": \"" << EXTENSION << "\"";
+  for (unsigned o = 0; o < OPS; o++) out << ", \"" << mnemonics[o] << "\": " << stats.executed[o];
+  out << ", \"incomplete\": {\"" << mnemonics[0] << "\": " << stats.incomplete[0] << ", \"" << mnemonics[1]
+      << "\": " << stats.incomplete[1] << "}, \"steps\": {\"node\": " << stats.nodes << ", \"pop\": " << stats.pops;
+  for (unsigned form = 0; form < 2; form++)
+    for (unsigned e = 0; e < XRTI2_TRI_EXITS; e++)
+      out << ", \"" << TRIANGLE_FORMS[form] << ":" << xrti2_triangle_exit_name(e) << "\": " << stats.triangle_exits[form][e];
+  out << "}, \"max_depth\": " << stats.max_depth << ", \"cycles\": {\"" << mnemonics[0] << "\": " << stats.cycles[0]
+      << ", \"" << mnemonics[1] << "\": " << stats.cycles[1] << ", \"total\": " << stats.cycles[0] + stats.cycles[1] << "}}";
+  return out.str();
+}
+
+}  // namespace xrtitrace

@@ -1,0 +1,50 @@
+// The trace family's per-hart part: its cycle figures (spec/cycles.csv, table rtitrace_step) and
+// statistics. The ray state it walks with is Xrti 2's, on the same hart (xrti2::on_hart).
+#pragma once
+
+#include <riscv/extension.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "xrtitrace.h"
+
+namespace xrtitrace {
+
+extern const char* const EXTENSION;  // "rtitrace": --extension=rtitrace, --isa=..._xrtitrace
+
+// The instructions: the walk's triangle test is rttri.s's (trace) or rtany.s's (occ).
+enum class op { trace, occ, count };
+constexpr unsigned OPS = unsigned(op::count);
+extern const char* const mnemonics[OPS];
+
+// Table rtitrace_step: one instruction costs start + each step's row + end.
+struct cycle_table {
+  unsigned start = 0, node = 0, pop = 0, end = 0;
+  unsigned triangle[2][XRTI2_TRI_EXITS] = {};  // keys rttri.s:<exit> (walks of rttrace.s), rtany.s:<exit> (rtocc.s)
+};
+
+struct statistics {
+  uint64_t executed[OPS] = {}, cycles[OPS] = {}, incomplete[OPS] = {};
+  uint64_t nodes = 0, pops = 0, triangle_exits[2][XRTI2_TRI_EXITS] = {}, max_depth = 0;
+};
+
+class hart_t : public extension_t {
+ public:
+  hart_t();
+
+  const char* name() const override { return EXTENSION; }
+  std::vector<insn_desc_t> get_instructions(const processor_t& proc) override;  // xrtitrace.cc
+  std::vector<disasm_insn_t*> get_disasms(const processor_t* proc) override;    // xrtitrace.cc
+
+  // One finished walk: counts it and returns its cycles.
+  unsigned count(op o, uint32_t rd, const xrtitrace_tally& steps);
+  std::string statistics_json() const;
+
+  const cycle_table cycles;
+  statistics stats;
+  int hart = -1;
+};
+
+}  // namespace xrtitrace

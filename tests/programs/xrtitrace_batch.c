@@ -1,0 +1,74 @@
+/* The trace family's co-verification: every ray of RAYS through one scene in one Spike launch.
+ *   xrtitrace_batch.elf trace|occ SCENE RAYS OUT
+ *   SCENE: the node count, the triangle count, the BVH2 nodes (16 words each), the triangles (9 words each)
+ *   RAYS: 7 words each (origin, direction, t_max)
+ *   OUT: per ray, x[rd] of rttrace.s (trace) or rtocc.s (occ) after its own rtray.s, then the 16-word
+ *   state block rtsave writes. */
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "rtitrace.h"
+#include "xrti_runtime.h"
+
+enum { MAX_NODES = 8192, MAX_TRIANGLES = 16384, CHUNK = 256 };
+
+static rti2_node nodes[MAX_NODES];
+static rti_triangle triangles[MAX_TRIANGLES];
+static rti2_ray rays[CHUNK];
+static uint32_t outputs[CHUNK][17];
+static rti2_state_block block;
+
+static int load_scene(const char *path)
+{
+    uint32_t counts[2];
+    int in = xrti_host_open(path);
+    if (in < 0 || xrti_host_read_all(in, counts, sizeof counts) != (long)sizeof counts || counts[0] > MAX_NODES ||
+        counts[1] > MAX_TRIANGLES)
+        return -1;
+    long node_bytes = (long)counts[0] * (long)sizeof nodes[0], triangle_bytes = (long)counts[1] * (long)sizeof triangles[0];
+    if (xrti_host_read_all(in, nodes, node_bytes) != node_bytes ||
+        xrti_host_read_all(in, triangles, triangle_bytes) != triangle_bytes)
+        return -1;
+    return xrti_host_close(in);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 5 || (strcmp(argv[1], "trace") && strcmp(argv[1], "occ"))) {
+        printf("usage: xrtitrace_batch.elf trace|occ SCENE RAYS OUT\n");
+        return 2;
+    }
+    int any_hit = argv[1][0] == 'o';
+    if (load_scene(argv[2]) < 0) {
+        printf("xrtitrace_batch: %s is not a scene of at most %d nodes and %d triangles\n", argv[2], MAX_NODES,
+               MAX_TRIANGLES);
+        return 2;
+    }
+    int in = xrti_host_open(argv[3]), out = xrti_host_create(argv[4]);
+    if (in < 0 || out < 0) {
+        printf("xrtitrace_batch: cannot open %s\n", in < 0 ? argv[3] : argv[4]);
+        return 2;
+    }
+    long got, total = 0;
+    while ((got = xrti_host_read_all(in, rays, sizeof rays)) > 0) {
+        if (got % sizeof rays[0]) {
+            printf("xrtitrace_batch: %s is not a whole number of 28-byte rays\n", argv[3]);
+            return 2;
+        }
+        long n = got / (long)sizeof rays[0];
+        for (long i = 0; i < n; i++) {
+            rti2_load_ray(&rays[i]);
+            outputs[i][0] = any_hit ? rtitrace_any_hit(nodes, triangles) : rtitrace_closest_hit(nodes, triangles);
+            rti2_save(&block);
+            memcpy(&outputs[i][1], block.word, sizeof block.word);
+        }
+        if (xrti_host_write(out, outputs, n * sizeof outputs[0]) != n * (long)sizeof outputs[0])
+            return 3;
+        total += n;
+    }
+    xrti_host_close(in);
+    xrti_host_close(out);
+    printf("xrtitrace_batch: %ld rays\n", total);
+    return 0;
+}

@@ -1,0 +1,200 @@
+"""The trace family (rtitrace: rttrace.s, rtocc.s): the walk against an independent Python walk and
+against every triangle of the scene, INCOMPLETE on a deep tree, and the real Spike + plugin
+bit-identical to the host core on rv32 and rv64, with its steps, cycles, traps and encodings."""
+import csv
+import re
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import PROGRAMS
+from xrti.isa import spec
+from xrti.numerics import xrti2_core, xrtitrace_core
+from xrti.paths import CYCLES
+from xrti.render import bvh, scene
+from xrti.sim import spike
+
+pytestmark = pytest.mark.needs("host")
+
+INF_BITS = int(np.float32(np.inf).view(np.uint32))
+NODE, TRIANGLE, STATE_T_MAX, STATE_PRIMITIVE, STATE_STATUS = 16, 9, 6, 9, 12
+CONSTANTS = spec.family("xrtitrace")["constants"]
+EXITS = xrti2_core.triangle_exit_names()
+
+
+def _f(bits) -> float:
+    return float(np.uint32(bits).view(np.float32))
+
+
+# ---- scenes built with the real BVH builder, and rays through them ----
+
+def random_scene(seed: int, n: int = 400):
+    """n small triangles in clusters inside [-1, 1]^3, through xrti/render's BVH build and BVH2 nodes:
+    (node words, triangle words in leaf order, tree depth)."""
+    rng = np.random.default_rng(seed)
+    centres = rng.uniform(-1, 1, (8, 3))[rng.integers(0, 8, n)] + rng.normal(0, 0.3, (n, 3))
+    triangles = (centres[:, None, :] + rng.normal(0, 0.12, (n, 3, 3))).astype(np.float32)
+    tree = bvh.build(triangles)
+    nodes = scene.bvh2_nodes(tree.lo, tree.hi, tree.first, tree.count)
+    return (nodes.view(np.uint32).reshape(len(nodes), NODE),
+            np.ascontiguousarray(triangles[tree.order]).view(np.uint32).reshape(n, TRIANGLE), tree.depth)
+
+
+def random_rays(seed: int, m: int) -> np.ndarray:
+    """Rays from a shell around the scene towards points inside it, t_max +inf or finite."""
+    rng = np.random.default_rng(seed)
+    origin = rng.normal(0, 1, (m, 3))
+    origin *= (3 / np.linalg.norm(origin, axis=1))[:, None]
+    direction = (rng.uniform(-1, 1, (m, 3)) - origin) * rng.uniform(0.5, 2, (m, 1))  # towards a point in the cube
+    t_max = np.where(rng.random(m) < 0.7, np.inf, rng.uniform(0.3, 1, m))
+    return np.column_stack([origin, direction, t_max]).astype(np.float32).view(np.uint32)
+
+
+def python_walk(ray, nodes, triangles, any_hit):
+    """The walk spec/xrtitrace.md describes, written again in Python on the node and triangle tests
+    of Xrti 2 (one call each, with the state carried between them): (rd, t_max, primitive, status,
+    nodes tested, entries popped, triangle exits, max depth)."""
+    t_max, primitive, status = int(ray[6]), 0xFFFFFFFF, 0
+    stack, rd, steps = [], 0, {"node": 0, "pop": 0, "exits": [0] * len(EXITS), "depth": 0}
+    overflow = False
+
+    def now():
+        return np.array([[*ray[:6], t_max]], np.uint32)
+
+    ref, count = 0, 0
+    while True:
+        if count:
+            for i in range(ref, ref + count):
+                out, record = xrti2_core.triangle_batch(now(), triangles[i:i + 1], [i], any_hit=any_hit)
+                steps["exits"][out["exit"][0]] += 1
+                if out["hit"][0]:
+                    rd |= 1
+                    t_max, primitive, status = int(record[0, 6]), int(record[0, 9]), int(record[0, 12])
+                    if any_hit:
+                        return 1, t_max, primitive, status, steps
+        else:
+            hits, record = xrti2_core.node_batch(now(), nodes[ref:ref + 1])
+            steps["node"] += 1
+            hits = int(hits[0])
+            if hits:
+                k = (hits >> 1) & 1
+                if hits & 3 == 3:
+                    k = (hits >> 2) & 1
+                    if len(stack) < CONSTANTS["stack"]:
+                        stack.append((int(nodes[ref, 13 - k]), int(nodes[ref, 15 - k]), _f(record[0, 11])))
+                    else:
+                        overflow = True
+                steps["depth"] = max(steps["depth"], len(stack))
+                ref, count = int(nodes[ref, 12 + k]), int(nodes[ref, 14 + k])
+                continue
+        while True:
+            if not stack:
+                return rd | (2 if overflow else 0), t_max, primitive, status, steps
+            ref, count, entry = stack.pop()
+            steps["pop"] += 1
+            if entry < _f(t_max):
+                break
+
+
+@pytest.fixture(scope="module")
+def scenes():
+    return [random_scene(seed) for seed in (21, 22, 23)]
+
+
+@pytest.mark.parametrize("any_hit", [False, True], ids=["rttrace.s", "rtocc.s"])
+def test_the_walk_is_the_specs_walk(scenes, any_hit):
+    """The core's walk gives what an independent Python walk over the same node and triangle tests
+    gives: x[rd], t_max, the primitive id, the status, and every step it took."""
+    checked = hits = 0
+    for index, (nodes, triangles, _) in enumerate(scenes):
+        rays = random_rays(30 + index, 120)
+        rd, record, tally = xrtitrace_core.walk_batch(rays, nodes, triangles, any_hit=any_hit)
+        for i, ray in enumerate(rays):
+            want_rd, t_max, primitive, status, steps = python_walk(ray, nodes, triangles, any_hit)
+            assert (rd[i], record[i, STATE_T_MAX], record[i, STATE_PRIMITIVE], record[i, STATE_STATUS] & 1) == \
+                (want_rd, t_max, primitive, status & 1), i
+            assert (tally["nodes"][i], tally["pops"][i], list(tally["triangle_exits"][i]), tally["max_depth"][i]) == \
+                (steps["node"], steps["pop"], steps["exits"], steps["depth"]), i
+            checked += 1
+            hits += want_rd & 1
+    assert checked == 360 and 40 < hits < 320  # both outcomes, many times
+
+
+def test_the_closest_hit_is_the_closest_of_all_triangles(scenes):
+    """Against the scene's every triangle (Xrti 2's closest-hit test on each with the ray's t_max):
+    the conservative node test never culls the closest hit, so rttrace.s finds it."""
+    found = 0
+    for index, (nodes, triangles, _) in enumerate(scenes):
+        rays = random_rays(40 + index, 300)
+        rd, record, _ = xrtitrace_core.walk_batch(rays, nodes, triangles)
+        every = np.repeat(rays, len(triangles), axis=0)
+        out, each = xrti2_core.triangle_batch(every, np.tile(triangles, (len(rays), 1)),
+                                              np.tile(np.arange(len(triangles)), len(rays)))
+        t = np.where(out["hit"] == 1, each[:, STATE_T_MAX].view(np.float32), np.inf).reshape(len(rays), -1)
+        closest = t.min(axis=1)
+        hit = np.isfinite(closest)
+        assert ((rd & 1) == hit).all()
+        assert (record[hit, STATE_T_MAX].view(np.float32) == closest[hit]).all()
+        primitive = record[hit, STATE_PRIMITIVE]
+        assert (t[np.flatnonzero(hit), primitive] == closest[hit]).all()
+        found += hit.sum()
+    assert found > 300
+
+
+def test_an_occlusion_ray_is_answered_by_any_hit(scenes):
+    nodes, triangles, _ = scenes[0]
+    rays = random_rays(50, 300)
+    closest, _, _ = xrtitrace_core.walk_batch(rays, nodes, triangles)
+    occluded, record, tally = xrtitrace_core.walk_batch(rays, nodes, triangles, any_hit=True)
+    assert ((occluded & 1) == (closest & 1)).all() and (occluded <= 1).all()
+    hit = occluded == 1
+    assert (record[hit, STATE_T_MAX] == rays[hit, 6]).all()  # rtany.s keeps t_max
+    # it stops at its first hit: the last triangle it tested hit
+    assert (tally["triangle_exits"][hit][:, EXITS.index("HIT")] == 1).all()
+
+
+# ---- through Spike: the plugin against the host core, steps and cycles ----
+
+def spike_walk(elf, mode, nodes, triangles, rays, xlen, **options):
+    """x[rd] and the state block per ray from tests/programs/xrtitrace_batch.c in Spike, and the run."""
+    with tempfile.TemporaryDirectory(prefix="xrtitrace-") as tmp:
+        scene_file, rays_file, out_file = (Path(tmp) / name for name in ("scene.bin", "rays.bin", "out.bin"))
+        scene_file.write_bytes(np.array([len(nodes), len(triangles)], "<u4").tobytes() + nodes.astype("<u4").tobytes()
+                               + triangles.astype("<u4").tobytes())
+        rays.astype("<u4").tofile(rays_file)
+        run = spike.run(elf, variant="rtitrace", xlen=xlen, args=(mode, scene_file, rays_file, out_file), **options)
+        assert run.returncode == 0, run.stdout + run.stderr[-2000:]
+        out = np.fromfile(out_file, "<u4").reshape(-1, 17)
+    return out[:, 0], out[:, 1:], run
+
+
+def step_cycles() -> dict[str, int]:
+    """Table rtitrace_step of spec/cycles.csv, read here from the file."""
+    with open(CYCLES, newline="") as f:
+        return {r["key"]: int(r["cycles"]) for r in csv.DictReader(f)
+                if r["table"] == "rtitrace_step" and r["variant"] == "rtitrace"}
+
+
+@pytest.mark.needs("host", "plugin")
+@pytest.mark.parametrize("xlen", ["rv32", "rv64"])
+@pytest.mark.parametrize("mode", ["trace", "occ"])
+def test_spike_walk_equals_host_core(program, scenes, xlen, mode):
+    nodes, triangles, _ = scenes[1]
+    rays = random_rays(60, 400)
+    rd, record, tally = xrtitrace_core.walk_batch(rays, nodes, triangles, any_hit=mode == "occ")
+    spike_rd, spike_record, run = spike_walk(program("xrtitrace_batch", xlen), mode, nodes, triangles, rays, xlen)
+    assert (spike_rd == rd).all() and (spike_record == record).all()
+    assert 50 < (rd & 1).sum() < 350
+    stats = next(h for h in run.stats["harts"] if h["variant"] == "rtitrace")
+    mnemonic, form = ("rttrace.s", "rttri.s") if mode == "trace" else ("rtocc.s", "rtany.s")
+    assert stats[mnemonic] == len(rays) and stats["incomplete"][mnemonic] == 0
+    exits = tally["triangle_exits"].sum(axis=0)
+    assert stats["steps"]["node"] == tally["nodes"].sum() and stats["steps"]["pop"] == tally["pops"].sum()
+    assert {name: stats["steps"][f"{form}:{name}"] for name in EXITS} == dict(zip(EXITS, exits.tolist()))
+    assert stats["max_depth"] == tally["max_depth"].max() > 2
+    row = step_cycles()  # one instruction = start + its steps + end
+    want = (len(rays) * (row["start"] + row["end"]) + row["node"] * tally["nodes"].sum() + row["pop"] * tally["pops"].sum()
+            + sum(row[f"{form}:{name}"] * int(n) for name, n in zip(EXITS, exits)))
+    assert stats["cycles"][mnemonic] == want
