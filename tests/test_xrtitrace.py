@@ -198,3 +198,89 @@ def test_spike_walk_equals_host_core(program, scenes, xlen, mode):
     want = (len(rays) * (row["start"] + row["end"]) + row["node"] * tally["nodes"].sum() + row["pop"] * tally["pops"].sum()
             + sum(row[f"{form}:{name}"] * int(n) for name, n in zip(EXITS, exits)))
     assert stats["cycles"][mnemonic] == want
+
+
+@pytest.mark.needs("host", "plugin")
+@pytest.mark.parametrize("xlen", ["rv32", "rv64"])
+def test_two_harts_walk_with_their_own_ray(program, xlen):
+    run = spike.run(program("xrtitrace_harts", xlen), variant="rtitrace", xlen=xlen, harts=2)
+    assert run.returncode == 0, run.stdout + run.stderr
+    for hart, (primitive, t_max) in enumerate(((0, 0x40000000), (1, 0x40400000))):
+        assert f"hart {hart} primitive {primitive:08x} t_max {t_max:08x} mismatches 0" in run.stdout
+        trace = next(h for h in run.stats["harts"] if h["hart"] == hart and h["variant"] == "rtitrace")
+        assert trace["rttrace.s"] == 2000
+
+
+# ---- traps, reserved encodings, and the family without xrtibvh ----
+
+CAUSE_ILLEGAL, CAUSE_LOAD_MISALIGNED, CAUSE_LOAD_ACCESS = 2, 4, 5  # RISC-V privileged spec, mcause
+
+
+def _reserved_words():
+    """funct3 111 with every funct7 the family does not use (all other fields are operands)."""
+    used = {ins.match >> 25 for ins in spec.instructions("xrtitrace").values()}
+    assert {ins.match & 0x707F for ins in spec.instructions("xrtitrace").values()} == {0x707B}
+    return [0x707B | f7 << 25 | 10 << 7 | 11 << 15 | 12 << 20 for f7 in (2, 3, 64, 127) if f7 not in used]
+
+
+@pytest.fixture(scope="module", params=["rv32", "rv64"])
+def trap_run(request, program, tmp_path_factory):
+    header = tmp_path_factory.mktemp("reserved") / "reserved_trace.h"
+    body = " ".join(f'__asm__ volatile(".insn 4, {w:#010x}"); report("word {w:#010x}");' for w in _reserved_words())
+    header.write_text(f"#define XRTITRACE_RESERVED_WORDS {body}\n")
+    elf = program("xrtitrace_traps", request.param, cflags=["-include", str(header)])
+    runs = {enabled: spike.run(elf, variant=enabled, xlen=request.param, memory="0x80000000:0x10000000")
+            for enabled in ("rtitrace", "rtibvh")}
+    assert runs["rtitrace"].returncode == 0, runs["rtitrace"].stdout + runs["rtitrace"].stderr[-2000:]
+    return runs, elf, request.param
+
+
+def test_a_walk_finds_the_nearer_leafs_hit(trap_run):
+    """Child 0 (entered at t = 1.8) holds the hit at t = 2; child 1, entered at 1.95, is visited and
+    its triangle (t = 4) is farther."""
+    runs, _, _ = trap_run
+    assert "trace traps 0 cause 0 tval 0" in runs["rtitrace"].stdout
+    assert "trace rd 1 t_max 40000000 primitive 0" in runs["rtitrace"].stdout
+
+
+@pytest.mark.parametrize("case,cause", [("misaligned nodes", CAUSE_LOAD_MISALIGNED),
+                                        ("misaligned triangles", CAUSE_LOAD_MISALIGNED),
+                                        ("unmapped node", CAUSE_LOAD_ACCESS), ("unmapped triangle", CAUSE_LOAD_ACCESS)])
+def test_a_trap_in_the_walk_is_precise(trap_run, case, cause):
+    """The unmapped ones fault after the walk has recorded the hit at t = 2 on its copy: t_max, the
+    record and rd stay as they were, and mtval is the faulting word."""
+    out = trap_run[0]["rtitrace"].stdout
+    match = re.search(rf"^{case} traps (\d+) cause (\d+) tval (0x[0-9a-f]+|0)$", out, re.M)
+    assert match, out
+    address = re.search(rf"^{case} at (0x[0-9a-f]+)$", out, re.M)
+    assert (int(match[1]), int(match[2]), int(match[3], 16)) == (1, cause, int(address[1], 16))
+    assert f"{case} state unchanged rd unchanged" in out
+    if case.startswith("unmapped"):
+        assert int(address[1], 16) >= 0x90000000
+
+
+def test_reserved_encodings_are_illegal(trap_run):
+    out = trap_run[0]["rtitrace"].stdout
+    for word in _reserved_words():
+        assert f"word {word:#010x} traps 1 cause {CAUSE_ILLEGAL} tval {word:#x}" in out
+
+
+@pytest.mark.needs("host", "plugin")
+def test_without_xrtibvh_the_family_is_illegal(trap_run):
+    """Under rtibvh alone funct3 111 is reserved; under rtitrace alone (no ray state) too."""
+    runs, elf, xlen = trap_run
+
+    def last_trap(out):  # the report after the first rttrace.s: its trap is the last one counted
+        match = re.search(r"^trace traps (\d+) cause (\d+) tval (0x[0-9a-f]+)$", out, re.M)
+        assert match, out
+        return int(match[1]), int(match[2]), int(match[3], 16) & 0x707F
+
+    assert last_trap(runs["rtibvh"].stdout) == (1, CAUSE_ILLEGAL, 0x707B)
+    import subprocess
+
+    from xrti.paths import PLUGIN, spike_binary
+
+    alone = subprocess.run([str(spike_binary()), f"--extlib={PLUGIN}", f"--isa={spike.ISA[xlen]}",
+                            "--extension=rtitrace", "-m0x80000000:0x10000000", str(elf)],
+                           capture_output=True, text=True, timeout=120)
+    assert last_trap(alone.stdout) == (3, CAUSE_ILLEGAL, 0x707B)  # rtray.s and rtsave are illegal too
