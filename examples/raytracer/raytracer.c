@@ -262,7 +262,7 @@ typedef struct { unsigned long rti, rtild, accelerator_cycles; } machine_counts;
 static machine_counts read_machine_counts(void)
 {
     machine_counts c;
-#if RT_TRAVERSAL == RT_TRAVERSAL_XRTIBVH
+#if RT_XRTI2
     c.rti = rti_read_csr(RTI2_CSR_RTBVHCNT);
     c.rtild = 0;
     c.accelerator_cycles = rti_read_csr(RTI2_CSR_RTBVHCYCLES);

@@ -22,6 +22,13 @@
 #ifndef RT_TRAVERSAL
 #define RT_TRAVERSAL RT_TRAVERSAL_CLASSIC
 #endif
+/* The builds whose accelerator is Xrti 2 (its statistics CSRs count the frame's instructions):
+ * traverse_xrtibvh.c, and traverse_bvh2.c with the unit's leaf tests (RT_XRTI2_LEAVES). */
+#if RT_TRAVERSAL == RT_TRAVERSAL_XRTIBVH || defined(RT_XRTI2_LEAVES)
+#define RT_XRTI2 1
+#else
+#define RT_XRTI2 0
+#endif
 
 #define FAR 3.0e38f /* the t of no hit */
 enum { STACK_DEPTH = 64 }; /* xrti/render/bvh.py keeps the tree shallower than this */

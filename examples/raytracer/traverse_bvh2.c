@@ -16,12 +16,20 @@
  *   RT_NO_ORDER        child 0 first, whichever is nearer
  *   RT_PAIR_NODES      the bvh_node array, whose two children of a node are adjacent 32-byte nodes
  *                      (box, first, count each): the same 64 bytes, interleaved
+ *
+ * RT_XRTI2_LEAVES (the rtitri build) is the ablation step "ray state + triangles from memory": this
+ * software traversal, with Xrti 2 taking the ray once (rtray.s) and testing each leaf's triangles
+ * from memory (rttri.s, rtany.s; xrtibvh_loop.h). The unit keeps t_max and the hit record.
  */
 #include <math.h>
 
 #include "traversal.h"
 
 #if RT_TRAVERSAL == RT_TRAVERSAL_BVH2
+
+#ifdef RT_XRTI2_LEAVES
+#include "xrtibvh_loop.h"
+#endif
 
 /* The word offsets of child k's box, ref and count in a 64-byte node. */
 #ifdef RT_PAIR_NODES
@@ -127,12 +135,23 @@ static inline __attribute__((always_inline)) int traverse(const scene *s, traced
 #endif
     pending_child stack[STACK_DEPTH], *top = stack;
     int best_index = -1;
+#ifdef RT_XRTI2_LEAVES
+    float t_max = FAR; /* the unit's, as rtray.s left it; the unit holds the ray */
+    (void)ray;
+#else
     float t_max = best->t = FAR; /* a copy of best->t that the compiler can keep in a register */
+#endif
     for (;;) {
         if (count) {
+#ifdef RT_XRTI2_LEAVES
+            if (xrtibvh_leaf(s, ref, count, q, &best_index))
+                return best_index;
+            t_max = rti2_get_t_max();
+#else
             if (test_leaf(s, ref, count, ray, q, best, &best_index))
                 return best_index;
             t_max = best->t;
+#endif
         } else {
             const uint32_t *node = words + NODE_WORDS * ref;
             float enter0, enter1;
@@ -155,8 +174,13 @@ static inline __attribute__((always_inline)) int traverse(const scene *s, traced
                 continue;
             }
         }
-        if (!pop_child(stack, &top, t_max, &ref, &count))
+        if (!pop_child(stack, &top, t_max, &ref, &count)) {
+#ifdef RT_XRTI2_LEAVES
+            return q == ANY_HIT ? -1 : xrtibvh_closest_hit(best);
+#else
             return best_index;
+#endif
+        }
     }
 }
 
@@ -165,6 +189,10 @@ int trace(const scene *s, traced_ray *ray, query q, rti_hit *best)
     const rti_vec3 o = ray->block.ray.origin, d = ray->block.ray.direction;
     const float inv_x = 1.0f / d.x, inv_y = 1.0f / d.y, inv_z = 1.0f / d.z;
     const ray_planes r = {inv_x, inv_y, inv_z, o.x, o.y, o.z, o.x * inv_x, o.y * inv_y, o.z * inv_z};
+#ifdef RT_XRTI2_LEAVES
+    const rti2_ray unit_ray = {o, d, FAR};
+    rti2_load_ray(&unit_ray);
+#endif
 #ifdef RT_NO_SIGN_PLANES
     return traverse(s, ray, q, best, r, 0, 0, 0);
 #else
