@@ -57,7 +57,7 @@ DETAILED_MODEL = "the in-Spike RI5CY model (detailed), rv32imf"
 
 def run_timed_frame(job: FrameJob) -> dict:
     """The frame on the detailed RI5CY model under the job's cycle table: frame cycles, the plugin's
-    statistics of hart 0, the program's counters and the image file's bytes."""
+    statistics of hart 0 ({extension: its statistics}), the program's counters and the image file's bytes."""
     from xrti.timing.ri5cy import timed_run
 
     with tempfile.TemporaryDirectory(prefix="xrti-dse-timed-") as tmp:
@@ -73,7 +73,8 @@ def run_timed_frame(job: FrameJob) -> dict:
             raise RuntimeError(f"{job.name} frame failed on the RI5CY model ({run.returncode}): "
                                f"{run.stdout[-500:]}{run.stderr[-500:]}")
         return {"frame_cycles": run.hart().window.cycles, "counters": parse_counters(line),
-                "stats": run.stats["harts"][0] if run.stats else {}, "image": image.read_bytes()}
+                "stats": {h["variant"]: h for h in (run.stats or {}).get("harts", []) if h["hart"] == 0},
+                "image": image.read_bytes()}
 
 
 def frame_jobs(points, scene_name: str, size: int, emit_cycles) -> list[FrameJob]:

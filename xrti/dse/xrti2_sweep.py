@@ -109,7 +109,7 @@ def measure(scene_name: str, size: int, points: list[Design], catalogue, workers
         r = by_table[(d.variant, figures[d.id])]
         rows.append({"scene": scene_name, "size": size, "design": d.id, "variant": d.variant, "ports": d.ports,
                      "area_proxy": round(d.area, 3), "frame_cycles": r["frame_cycles"],
-                     "accelerator_cycles": r["stats"].get("cycles", {}).get("total", 0),
+                     "accelerator_cycles": sum(h.get("cycles", {}).get("total", 0) for h in r["stats"].values()),
                      "speedup_over_sw_best": software["frame_cycles"] / r["frame_cycles"]})
     return software, rows
 
