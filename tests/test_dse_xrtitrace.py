@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import math
+from collections import Counter
 
 import numpy as np
 import pytest
@@ -12,11 +13,14 @@ import pytest
 from xrti import cli
 from xrti.dse import dataflow, schedule, xrti2, xrtitrace
 from xrti.dse import sweep as dse
-from xrti.numerics import xrti2_core
+from xrti.numerics import xrti2_core, xrtitrace_core
+from xrti.render import bvh, scene
 
 pytestmark = pytest.mark.needs("host")
 
 CATALOGUE = schedule.load()
+POSITIVE_INF = 0x7F800000
+DEFAULT_DESIGN = "rtitrace:free:FMA4x1p:DIV3x12i:CMP4x1p:MEM1x1p"
 MANY = {"FMA": (16, 1, True), "CMP": (16, 1, True)}  # arithmetic never waits: only the ports do
 
 
@@ -64,6 +68,30 @@ def test_more_ports_never_slow_a_step():
     assert all(a[k] >= b[k] for a, b in zip(tables, tables[1:]) for k in a)
 
 
+def test_the_stack_is_in_the_area():
+    units = xrtitrace.config(CATALOGUE)
+    assert xrtitrace.area(units) == pytest.approx(xrti2.area(units) + xrtitrace.stack_area())
+    assert xrtitrace.stack_entries() == 16  # spec/xrti.toml
+    assert xrtitrace.stack_area() == pytest.approx(16 * 96 * 0.00126)  # ref, count, entry: 32 bits each
+
+
+def test_design_ids_round_trip_and_the_table_goes_to_the_plugin(tmp_path):
+    design = "rtitrace:free:FMA4x1p:DIV3x12i:CMP4x1p:MEM2x1p"
+    assert dse.parse_design(design, CATALOGUE).id == design
+    with pytest.raises(ValueError, match="free-scheduled"):
+        dse.parse_design(design.replace(":free:", ":rtl-like:"), CATALOGUE)
+    path = tmp_path / "cycles.csv"
+    assert cli.main(["dse", "--emit-cycles", str(path), "--design", design]) == 0
+    with open(path, newline="") as f:
+        rows = {(r[0], r[1], r[2]): r[3] for r in csv.reader(f)}
+    expected = _table(2)
+    assert {k: int(v) for (t, _, k), v in rows.items() if t == xrtitrace.TABLE} == expected
+    # the walk runs on the same unit: its rtray.s and fallback tests are the 2-port unit's too
+    units = xrtitrace.config(CATALOGUE, {"MEM": (2, 1, True)})
+    assert rows[("rtibvh_insn", "rtibvh", "rtray.s")] == str(
+        schedule.timing(xrti2.describe("rtray.s"), units, "free", CATALOGUE).hit)
+
+
 def test_node_step_dataflow_matches_the_core_and_chooses_the_next_step():
     """The node step's box tests are rtnode.s's (bit for bit against core/xrti2_box.c); the next step
     is the near child (a node or a leaf), the farther one pushed with its entry distance."""
@@ -100,3 +128,61 @@ def test_node_step_dataflow_matches_the_core_and_chooses_the_next_step():
             assert pushed is None, i
         kinds.add((values[xrtitrace.NEXT][0], pushed is not None))
     assert kinds >= {("pop", False), ("node", False), ("leaf", False), ("node", True), ("leaf", True)}
+
+
+def _scene(seed: int, n: int = 120):
+    """n small triangles in [-1, 1]^3 through the real BVH builder: (node words, triangle words in leaf order)."""
+    rng = np.random.default_rng(seed)
+    triangles = (rng.uniform(-1, 1, (n, 1, 3)) + rng.normal(0, 0.15, (n, 3, 3))).astype(np.float32)
+    tree = bvh.build(triangles)
+    nodes = scene.bvh2_nodes(tree.lo, tree.hi, tree.first, tree.count)
+    return nodes.view(np.uint32).reshape(-1, 16), triangles[tree.order].reshape(-1, 9).view(np.uint32)
+
+
+def _rays_at(n: int, rng) -> np.ndarray:
+    """Rays from a sphere of radius 3 aimed at points in [-1, 1]^3, t_max = +inf."""
+    start = rng.normal(size=(n, 3))
+    start = 3 * start / np.linalg.norm(start, axis=1, keepdims=True)
+    rays = np.zeros((n, 7), np.uint32)
+    rays[:, 0:3] = start.astype(np.float32).view(np.uint32)
+    rays[:, 3:6] = (rng.uniform(-1, 1, (n, 3)) - start).astype(np.float32).view(np.uint32)
+    rays[:, 6] = POSITIVE_INF
+    return rays
+
+
+@pytest.mark.parametrize("instruction", ["rttrace.s", "rtocc.s"])
+def test_walks_on_the_step_dataflows_equal_the_core(instruction):
+    """A whole rttrace.s / rtocc.s run step by step on the steps' dataflows (the fp32 model) gives the
+    core's rd, hit record and the same steps (nodes, pops, each triangle exit) as the core's tally."""
+    nodes, triangles = _scene(3)
+    rays = _rays_at(40, np.random.default_rng(4))
+    rd, record, tally = xrtitrace_core.walk_batch(rays, nodes, triangles, any_hit=instruction == "rtocc.s")
+    names, prefix = xrti2_core.triangle_exit_names(), xrtitrace.INSTRUCTIONS[instruction]
+    checked, hits = 0, 0
+    for i in range(len(rays)):
+        try:
+            got, hit_record, steps = xrtitrace.walk(xrti2.load_ray(rays[i]), nodes, triangles, instruction)
+        except dataflow.OutsideDescription:  # an edge function exactly 0: the core's fp64 fallback
+            continue
+        assert got == rd[i], i
+        counts = Counter(steps)
+        assert (counts["node"], counts["pop"]) == (tally[i]["nodes"], tally[i]["pops"]), i
+        assert [counts[f"{prefix}:{e}"] for e in names] == list(tally[i]["triangle_exits"]), i
+        if hit_record is not None and instruction == "rttrace.s":
+            assert tuple(hit_record.values()) == tuple(record[i][6:10]), i
+        checked, hits = checked + 1, hits + bool(got & xrtitrace.HIT)
+    assert checked >= 35 and 10 <= hits < checked
+
+
+def test_spec_rows_are_the_default_designs_schedule(tmp_path):
+    """spec/cycles.csv's rtitrace_step rows (and rtibvh's) are `rti dse --emit-cycles` of the default
+    trace design: Xrti 2's unit with one 32-bit port, RI5CY's LSU."""
+    path = tmp_path / "rtitrace.csv"
+    assert cli.main(["dse", "--emit-cycles", str(path), "--design", DEFAULT_DESIGN]) == 0
+    with open(path, newline="") as f:
+        emitted = list(csv.reader(f))
+    with open(dse.CYCLES, newline="") as f:
+        spec = list(csv.reader(f))
+    assert [r for r in emitted if r[0] == xrtitrace.TABLE] == [r for r in spec if r[0] == xrtitrace.TABLE]
+    assert all(DEFAULT_DESIGN in r[4] for r in spec if r[0] == xrtitrace.TABLE)
+    assert [r for r in emitted if r[0] != xrtitrace.TABLE] == [r for r in spec if r[0] != xrtitrace.TABLE]

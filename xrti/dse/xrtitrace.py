@@ -1,6 +1,6 @@
 """The trace unit's steps (rttrace.s, rtocc.s: the BVH2 walk inside the unit) and its rtitrace_step rows.
 
-rttrace.s / rtocc.s (the trace family, ISA token xrtitrace) run on Xrti 2's unit (xrti/dse/xrti2.py) plus a walker and a
+rttrace.s / rtocc.s (spec/xrtitrace.md) run on Xrti 2's unit (xrti/dse/xrti2.py) plus a walker and a
 stack of STACK entries. One instruction costs `start` + the sum of its steps + `end` (spec/cycles.csv
 table rtitrace_step); each step's figure is a schedule of its dataflow on the design's units, memory
 ports included, counted from the step's first word request to the next step's first request:
@@ -30,13 +30,13 @@ from functools import cache
 
 from xrti.dse import dataflow, schedule, xrti2
 from xrti.dse.dataflow import Dataflow
-from xrti.paths import ROOT
+from xrti.isa import spec
 
 VARIANT = "rtitrace"
 TABLE = "rtitrace_step"
 INSTRUCTIONS = {"rttrace.s": "rttri.s", "rtocc.s": "rtany.s"}  # each walk's triangle test (its row prefix)
 NODE_WORDS, BOX_WORDS = 16, 12
-STACK_BITS = 96  # an entry as the trace core keeps it: the child's ref, count and entry distance, 32 bits each
+STACK_BITS = 96  # an entry as core/xrtitrace.c keeps it: the child's ref, count and entry distance, 32 bits each
 HIT, INCOMPLETE = 1, 2  # x[rd] bits
 DEFAULT_COUNTS = xrti2.DEFAULT_COUNTS  # the same unit as rtibvh's: the walk adds a walker and the stack
 NEXT, PUSH = "next", "push"  # the node step's outputs: the next step, and the pushed farther child
@@ -87,10 +87,9 @@ def triangle_step(instruction: str) -> Dataflow:
 
 # ---- units, area ----
 
-@cache
 def spec_constants() -> dict:
     """The trace family's constants (spec/xrti.toml [family.xrtitrace.constants]): stack, step_limit, ..."""
-    return tomllib.loads((ROOT / "spec" / "xrti.toml").read_text())["family"]["xrtitrace"]["constants"]
+    return spec.family("xrtitrace")["constants"]
 
 
 def stack_entries() -> int:
@@ -162,7 +161,7 @@ def rows(units, catalogue: schedule.Catalogue, label: str | None = None) -> list
 # ---- a whole walk with the dataflows (the reference for the core's rttrace.s / rtocc.s) ----
 
 def walk(state: dict, nodes, triangles, instruction: str = "rttrace.s"):
-    """rttrace.s / rtocc.s executed step by step with the dataflows, in the trace core's order (a full
+    """rttrace.s / rtocc.s executed step by step with the dataflows, in core/xrtitrace.c's order (a full
     stack drops the farther child; STEP_LIMIT steps end the walk): (rd, the hit record {t_max, b1, b2,
     primitive} or None, the steps as rtitrace_step keys). nodes: 16-word rows; triangles: 9-word rows;
     state: from xrti2.load_ray. rd bit 0: a hit recorded; bit 1: INCOMPLETE."""
