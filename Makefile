@@ -12,27 +12,35 @@ WARN := -Wall -Wextra -Werror
 
 .PHONY: all gen host plugin examples clean
 all: gen host plugin examples
-gen: $(BUILD)/gen/xrti_encoding.h $(BUILD)/gen/xrti_variants.h $(BUILD)/gen/raytracer.mk $(BUILD)/gen/ri5cy_instructions.def
+gen: $(BUILD)/gen/xrti_encoding.h $(BUILD)/gen/xrti_variants.h $(BUILD)/gen/rti_variant.h $(BUILD)/gen/raytracer.mk \
+  $(BUILD)/gen/ri5cy_instructions.def
 
 # --- encodings generated from spec/xrti.toml ---
 $(BUILD)/gen/xrti_encoding.h: spec/xrti.toml xrti/isa/spec.py
 	@mkdir -p $(@D)
 	$(PYTHON) -m xrti.isa.spec > $@
 
-# --- the variant lists generated from spec/variants.toml ---
+# --- the variant lists generated from spec/variants.toml: the variants' X-macros (the plugin's
+# registrations, the core's dispatcher), the core's rti_variant enum, the ray tracer's builds ---
 $(BUILD)/gen/xrti_variants.h: spec/variants.toml xrti/isa/variants.py
 	@mkdir -p $(@D)
-	$(PYTHON) -m xrti.isa.variants c-header > $@
+	$(PYTHON) -m xrti.isa.variants c-header > $@.tmp && mv $@.tmp $@
+$(BUILD)/gen/rti_variant.h: spec/variants.toml xrti/isa/variants.py
+	@mkdir -p $(@D)
+	$(PYTHON) -m xrti.isa.variants core-header > $@.tmp && mv $@.tmp $@
 $(BUILD)/gen/raytracer.mk: spec/variants.toml xrti/isa/variants.py
 	@mkdir -p $(@D)
 	$(PYTHON) -m xrti.isa.variants make > $@
 
 # --- core/: the numeric core as a host library, for the Python tools ---
 # (an archive too, which the plugin and the host programs link)
+# (its headers include the two generated from spec/variants.toml: build with -I$(BUILD)/gen)
 host: $(BUILD)/host/librticore.so
-$(BUILD)/host/core/%.o: core/%.c $(CORE_HDR)
+CORE_GEN := $(BUILD)/gen/xrti_variants.h $(BUILD)/gen/rti_variant.h
+CORE_INCLUDES := -Icore -I$(BUILD)/gen
+$(BUILD)/host/core/%.o: core/%.c $(CORE_HDR) $(CORE_GEN)
 	@mkdir -p $(@D)
-	$(CC) -std=c99 -O2 $(WARN) -fPIC -c -o $@ $<
+	$(CC) -std=c99 -O2 $(WARN) $(CORE_INCLUDES) -fPIC -c -o $@ $<
 $(CORE_ARCHIVE): $(CORE_OBJ)
 	rm -f $@ && $(AR) rcs $@ $^
 $(BUILD)/host/librticore.so: $(CORE_OBJ)
@@ -55,7 +63,7 @@ $(BUILD)/gen/ri5cy_instructions.def: spec/base-instructions.txt spec/xrti.toml x
 plugin: $(BUILD)/spike-ext/librti.so
 PLUGIN_SRC := $(wildcard spike-ext/*.cc spike-ext/ri5cy/*.cc)
 PLUGIN_OBJ := $(PLUGIN_SRC:spike-ext/%.cc=$(BUILD)/spike-ext/obj/%.o)
-PLUGIN_GEN := $(BUILD)/gen/xrti_encoding.h $(BUILD)/gen/xrti_variants.h $(BUILD)/gen/ri5cy_instructions.def
+PLUGIN_GEN := $(BUILD)/gen/xrti_encoding.h $(CORE_GEN) $(BUILD)/gen/ri5cy_instructions.def
 PLUGIN_CXXFLAGS := -std=c++2a -O2 $(WARN) -Wno-unused-parameter -fPIC -D_GLIBCXX_USE_CXX11_ABI=0 -MMD -MP \
   -I$(SPIKE_DATA)/include -I$(SPIKE_DATA)/include/riscv -Icore -I$(BUILD)/gen -Ispike-ext -Ispike-ext/ri5cy \
   -DRTI_CYCLES_DEFAULT='"$(abspath spec/cycles.csv)"'

@@ -1,4 +1,4 @@
-/* rtimt: Moller-Trumbore (JGT 1997), no epsilon, the paper's strict inequalities. */
+/* rtimt (xrti1_rtimt): Moller-Trumbore (JGT 1997), no epsilon, the paper's strict inequalities. */
 #include "exit_path.h"
 #include "triangle.h"
 #include "vec3.h"
@@ -6,9 +6,9 @@
 /* Each bound is its own exit, as the RTL splits a sign test from a compare against 1. */
 enum { MT_DET, MT_U_LOW, MT_U_HIGH, MT_V_LOW, MT_UV_HIGH, MT_T, MT_HIT, MT_EXITS };
 static const char *const exit_names[MT_EXITS] = {"DET", "U_LOW", "U_HIGH", "V_LOW", "UV_HIGH", "T", "HIT"};
-const rti_exit_list rti_moller_trumbore_exits = {exit_names, MT_EXITS};
+const rti_exit_list xrti1_rtimt_exits = {exit_names, MT_EXITS};
 
-void rti_moller_trumbore(const uint32_t in[RTI_WORDS], rti_result *r)
+void xrti1_rtimt(const uint32_t in[RTI_WORDS], rti_result *r)
 {
     vec3 p0 = load_vec(in + RTI_P0), p1 = load_vec(in + RTI_P1), p2 = load_vec(in + RTI_P2);
     vec3 o = load_vec(in + RTI_ORIGIN), d = load_vec(in + RTI_DIR);

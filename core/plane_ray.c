@@ -8,7 +8,7 @@ enum { PR_DIV_T, PR_BARY_DOTS1, PR_BARY_DOTS1_CMP, PR_BARY_DOTS2, PR_BARY_DOTS2_
        PR_BARY_FIN_CMP, PR_INT, PR_EXITS };
 static const char *const exit_names[PR_EXITS] = {
     "DIV_T", "BARY_DOTS1", "BARY_DOTS1_CMP", "BARY_DOTS2", "BARY_DOTS2_CMP", "BARY_FIN", "BARY_FIN_CMP", "INT"};
-const rti_exit_list rti_plane_ray_exits = {exit_names, PR_EXITS};
+const rti_exit_list xrti1_rti_exits = {exit_names, PR_EXITS}, xrti1_rtirtl_exits = {exit_names, PR_EXITS};
 
 /* The RTL's divider (docs/rtl.md section 4.2): the quotient truncated to 26 fraction bits, then
  * rounded to nearest-even without a sticky bit from the remainder. */
@@ -34,7 +34,7 @@ static int positive(float v, int as_built)
     return as_built ? (to_bits(v) & 1u) == 0 && to_bits(v) != 0 : v > 0.0f;
 }
 
-void rti_plane_ray(const uint32_t in[RTI_WORDS], int as_built, rti_result *r)
+static void plane_ray(const uint32_t in[RTI_WORDS], int as_built, rti_result *r)
 {
     float (*divide)(float, float) = as_built ? rtl_div : f_div;
     vec3 p0 = load_vec(in + RTI_P0), p1 = load_vec(in + RTI_P1), p2 = load_vec(in + RTI_P2);
@@ -81,3 +81,6 @@ void rti_plane_ray(const uint32_t in[RTI_WORDS], int as_built, rti_result *r)
         return finish(r, PR_BARY_FIN_CMP, PR_INT);
     finish(r, PR_INT, PR_INT);
 }
+
+void xrti1_rti(const uint32_t in[RTI_WORDS], rti_result *r) { plane_ray(in, 0, r); }
+void xrti1_rtirtl(const uint32_t in[RTI_WORDS], rti_result *r) { plane_ray(in, 1, r); }

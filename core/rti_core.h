@@ -16,13 +16,11 @@ extern "C" {
 /* Input buffer order, as the RTL samples it: p0.xyz p1.xyz p2.xyz origin.xyz direction.xyz. */
 enum { RTI_P0 = 0, RTI_P1 = 3, RTI_P2 = 6, RTI_ORIGIN = 9, RTI_DIR = 12, RTI_WORDS = 15 };
 
-typedef enum {
-    RTI_PAPER, /* "rti": the paper's semantics on the RTL's dataflow, IEEE division */
-    RTI_RTL,   /* "rtirtl": the RTL as built (bit-0 sign tests, b0 = 1 - b1, truncating divider) */
-    RTI_MT,    /* "rtimt": Moller-Trumbore, no epsilon */
-    RTI_WT,    /* "rtiwt": watertight (Woop-Benthin-Wald) with exact zero-edge handling */
-    RTI_VARIANT_COUNT
-} rti_variant;
+/* rti_variant: RTI_PAPER ("rti"), RTI_RTL ("rtirtl"), RTI_MT ("rtimt"), RTI_WT ("rtiwt"), ... and
+ * RTI_VARIANT_COUNT, in the order of spec/variants.toml's Xrti 1.0 rows. Generated from the table
+ * (`make gen`: build/gen/rti_variant.h, so compile with -Ibuild/gen); tools find a variant by name
+ * (rti_variant_name), not by value. */
+#include "rti_variant.h"
 
 enum {
     RTI_FLAG_RACE = 1u,          /* rtirtl: a divider wave mixed special and normal operands, so the
@@ -46,7 +44,7 @@ void rti_core_intersect(rti_variant variant, const uint32_t in[RTI_WORDS], rti_r
 /* rti_core_intersect over n inputs, for batch tools. */
 void rti_core_intersect_batch(rti_variant variant, unsigned long n, const uint32_t (*in)[RTI_WORDS], rti_result *out);
 
-/* The variant's extension name ("rti", "rtirtl", "rtimt", "rtiwt"), or 0 if out of range. */
+/* The variant's extension name ("rti", "rtirtl", ...: its spec/variants.toml name), or 0 if out of range. */
 const char *rti_variant_name(rti_variant variant);
 
 /* Exit paths of a variant; the last one is the hit. Names match spec/cycles.csv. */

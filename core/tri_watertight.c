@@ -1,13 +1,13 @@
-/* rtiwt: the watertight test (watertight.h) on Xrti 1.0's 15 input words. */
+/* rtiwt (xrti1_rtiwt): the watertight test (watertight.h) on Xrti 1.0's 15 input words. */
 #include "exit_path.h"
 #include "triangle.h"
 #include "watertight.h"
 
 enum { WT_DEGENERATE, WT_EDGE, WT_DET, WT_T, WT_T_BOUND, WT_HIT, WT_EXITS };
 static const char *const exit_names[WT_EXITS] = {"DEGENERATE", "EDGE", "DET", "T", "T_BOUND", "HIT"};
-const rti_exit_list rti_watertight_exits = {exit_names, WT_EXITS};
+const rti_exit_list xrti1_rtiwt_exits = {exit_names, WT_EXITS};
 
-void rti_watertight(const uint32_t in[RTI_WORDS], rti_result *r)
+void xrti1_rtiwt(const uint32_t in[RTI_WORDS], rti_result *r)
 {
     if (!wt_all_finite(in, RTI_WORDS))
         return finish(r, WT_DEGENERATE, WT_HIT);

@@ -1,19 +1,16 @@
-/* xrti1: Xrti 1.0's variants (rti_core.h), each a triangle test from triangle.h. */
+/* xrti1: Xrti 1.0's dispatcher (rti_core.h): one entry per variant of spec/variants.toml, each the
+ * triangle test triangle.h declares for it. */
 #include "fp.h"
 #include "triangle.h"
-
-static void paper(const uint32_t in[RTI_WORDS], rti_result *r) { rti_plane_ray(in, 0, r); }
-static void as_built(const uint32_t in[RTI_WORDS], rti_result *r) { rti_plane_ray(in, 1, r); }
 
 static const struct {
     const char *name;
     void (*test)(const uint32_t in[RTI_WORDS], rti_result *r);
     const rti_exit_list *exits;
 } variants[RTI_VARIANT_COUNT] = {
-    [RTI_PAPER] = {"rti", paper, &rti_plane_ray_exits},
-    [RTI_RTL] = {"rtirtl", as_built, &rti_plane_ray_exits},
-    [RTI_MT] = {"rtimt", rti_moller_trumbore, &rti_moller_trumbore_exits},
-    [RTI_WT] = {"rtiwt", rti_watertight, &rti_watertight_exits},
+#define XRTI1_ENTRY(name, constant, rtl_encodings) [constant] = {#name, xrti1_##name, &xrti1_##name##_exits},
+    XRTI1_VARIANTS(XRTI1_ENTRY)
+#undef XRTI1_ENTRY
 };
 
 void rti_core_intersect(rti_variant variant, const uint32_t in[RTI_WORDS], rti_result *out)

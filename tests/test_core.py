@@ -7,7 +7,7 @@ import pytest
 from cases import GOLDEN, random_cases
 from xrti.numerics import core
 from xrti.numerics import fp32
-from xrti.paths import ROOT, core_sources
+from xrti.paths import ROOT, core_includes, core_sources
 
 pytestmark = pytest.mark.needs("host")
 
@@ -64,7 +64,7 @@ def test_uncomputed_values_are_canonical_nan(variant):
 
 def _build_core(tmp_path, flags):
     lib = tmp_path / "librticore-aggressive.so"
-    cmd = ["cc", "-std=c99", *flags, "-fPIC", "-shared", "-o", str(lib), *map(str, core_sources()), "-lm"]
+    cmd = ["cc", "-std=c99", *flags, *core_includes(), "-fPIC", "-shared", "-o", str(lib), *map(str, core_sources()), "-lm"]
     return subprocess.run(cmd, capture_output=True, text=True), lib
 
 

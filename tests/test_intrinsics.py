@@ -11,10 +11,10 @@ from conftest import PROGRAMS, example
 from xrti.sim import batch
 from xrti.isa import spec
 from xrti.sim import spike
-from xrti.paths import ROOT, core_sources
+from xrti.paths import ROOT, core_includes, core_sources
 from xrti.sim.toolchain import build_program
 
-INCLUDES = ["-I", str(ROOT / "intrinsics"), "-I", str(ROOT / "core"), "-I", str(ROOT / "runtime")]
+INCLUDES = ["-I", str(ROOT / "intrinsics"), *core_includes(), "-I", str(ROOT / "runtime")]
 TARGETS = {"rv32": ["-march=rv32imfc", "-mabi=ilp32f"], "rv64": ["-march=rv64gc", "-mabi=lp64d"]}
 CLANG_TARGET = {"rv32": "riscv32-unknown-elf", "rv64": "riscv64-unknown-elf"}
 PICOLIBC = "/usr/lib/picolibc/riscv64-unknown-elf/include"

@@ -19,7 +19,7 @@ from xrti.render.images import image_difference, same_bits
 from xrti.render.reference import reference_render
 from xrti.render.report import amdahl
 from xrti.render.scene import BVH2_ALIGN, BVH2_NODE, bvh2_nodes, build_scene
-from xrti.paths import ROOT
+from xrti.paths import ROOT, core_includes
 
 SIZE = 16
 
@@ -186,7 +186,7 @@ int main(void) {
 """)
     exe = tmp_path / "case"
     subprocess.run(["cc", "-std=c99", "-ffp-contract=off", f"-I{ROOT}/examples/common", f"-I{ROOT}/intrinsics",
-                    f"-I{ROOT}/core", "-o", exe, source, ROOT / "examples/common/sw_intersect.c"], check=True)
+                    *core_includes(), "-o", exe, source, ROOT / "examples/common/sw_intersect.c"], check=True)
     expected = "1 0x1p+0 0x1.99999ap-3 0x1.99999ap-3 0"  # 0x1.99999ap-3 = 0.2 rounded to fp32
     assert subprocess.run([exe], capture_output=True, text=True, check=True).stdout.splitlines() == [expected] * 2
 

@@ -18,6 +18,11 @@ def core_sources() -> list[Path]:
     return sorted((ROOT / "core").glob("*.c"))
 
 
+def core_includes() -> list[str]:
+    """-I flags for the core's headers: core/ and the ones generated from spec/variants.toml (`make gen`)."""
+    return [f"-I{ROOT / 'core'}", f"-I{BUILD / 'gen'}"]
+
+
 def spike_data() -> Path:
     """The pinned Spike wheel's data directory (bin/spike, include/)."""
     import riscv  # the spike wheel's package

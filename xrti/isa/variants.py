@@ -1,8 +1,9 @@
 """spec/variants.toml: the instruction families, their variants and the ray tracer's frame variants.
 
-The one list: the Python tools read it here, the plugin's registrations and the ray tracer's build
-rules are generated from it (`python -m xrti.isa.variants c-header|make`), and tests check the
-core, the cycle table and the family documents against it.
+The one list: the Python tools read it here; the plugin's registrations, the core's rti_variant enum
+and its dispatcher's entries, and the ray tracer's build rules are generated from it
+(`python -m xrti.isa.variants c-header|core-header|make`); tests check the core's exit names, the
+cycle table and the family documents against it.
 """
 from __future__ import annotations
 
@@ -102,6 +103,8 @@ def _check(table: Table, path: Path) -> None:
             fail(f"variant {v.name!r}: encodings must be one of {', '.join(ENCODINGS)}")
         if not v.exits or len(set(v.exits)) != len(v.exits):
             fail(f"variant {v.name!r}: exits must be a non-empty list of distinct names")
+        if "*/" in v.summary:
+            fail(f"variant {v.name!r}: the summary goes into a C comment, so it cannot hold '*/'")
     for name in (*table.builds, *table.frames):
         if not FILE_NAME.fullmatch(name):
             fail(f"raytracer build or frame {name!r}: use lower-case letters, digits and '_'")
@@ -149,13 +152,27 @@ def frames() -> dict[str, Frame]:
     return load().frames
 
 
+CORE_FAMILY = "xrti1"  # the family whose variants are rti_core.h's rti_variant values
+
+
 def c_header() -> str:
-    """X-macros of each family's variants, X(name, core constant, 1 if the RTL's encodings)."""
+    """X-macros of each family's variants, X(name, core constant, 1 if the RTL's encodings): the
+    plugin's registrations, and Xrti 1.0's dispatcher entries and test declarations in core/."""
     lines = ["/* Generated from spec/variants.toml by xrti/isa/variants.py; do not edit. */", "#pragma once"]
     for family in load().families.values():
         rows = [f"X({v.name}, {v.core}, {int(v.encodings == 'rtl')})" for v in variants(family.name).values()]
         lines.append(f"#define {family.name.upper()}_VARIANTS(X) " + " ".join(rows))
     return "\n".join(lines) + "\n"
+
+
+def core_header() -> str:
+    """rti_core.h's rti_variant enum: Xrti 1.0's variants in table order (values 0, 1, ...)."""
+    rows = [f"    {v.core}, /* \"{v.name}\": {v.summary} */" for v in variants(CORE_FAMILY).values()]
+    return "\n".join([
+        "/* Generated from spec/variants.toml by xrti/isa/variants.py; do not edit. */",
+        "/* Xrti 1.0's variants, in the table's order: rti_core.h's rti_variant. */",
+        "#ifndef RTI_VARIANT_H", "#define RTI_VARIANT_H", "",
+        "typedef enum {", *rows, "    RTI_VARIANT_COUNT", "} rti_variant;", "", "#endif", ""])
 
 
 def make_fragment() -> str:
@@ -175,9 +192,11 @@ def make_fragment() -> str:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(prog="python -m xrti.isa.variants", description=__doc__.splitlines()[0])
-    parser.add_argument("output", choices=("c-header", "make"), help="what to print")
+    outputs = {"c-header": c_header, "core-header": core_header, "make": make_fragment}
+    parser.add_argument("output", choices=outputs, help="what to print: the variant X-macros (xrti_variants.h), "
+                        "the core's enum (rti_variant.h) or the ray tracer's build rules (raytracer.mk)")
     args = parser.parse_args(argv)
-    print(c_header() if args.output == "c-header" else make_fragment(), end="")
+    print(outputs[args.output](), end="")
 
 
 if __name__ == "__main__":
