@@ -63,15 +63,19 @@ static __attribute__((noinline, noclone)) void camera_columns(const scene_header
         column[x] = add(h->corner, scale(h->du, (float)x + 0.5f));
 }
 
-static __attribute__((noinline, noclone)) void camera_row(const scene_header *h, unsigned y, camera *c)
+/* The row's part, and the origin of all its primary rays: the eye. */
+static __attribute__((noinline, noclone)) void camera_row(const scene_header *h, unsigned y, camera *c,
+                                                          traced_ray *ray)
 {
     c->row = scale(h->dv, (float)y + 0.5f);
+    ray->block.ray.origin = h->eye;
 }
 
+/* The direction of the primary ray through column x of the row camera_row() set up. */
 static __attribute__((noinline, noclone)) void primary_ray(const scene_header *h, const rti_vec3 *column,
                                                            const rti_vec3 *row, traced_ray *ray)
 {
-    init_ray(ray, h->eye, sub(add(*column, *row), h->eye));
+    ray->block.ray.direction = sub(add(*column, *row), h->eye);
 }
 
 /* ---- shading ---- */
@@ -142,9 +146,9 @@ static __attribute__((noinline, noclone)) void render_row(const scene *s, camera
     int32_t *hit_index = out->hit_index + first;
     float *t = out->t + first;
     const uint8_t background[3] = {to_byte(h->background.x), to_byte(h->background.y), to_byte(h->background.z)};
-    camera_row(h, y, c);
+    traced_ray primary; /* its ray: written by camera_row() and primary_ray() only */
+    camera_row(h, y, c, &primary);
     for (unsigned x = 0; x < width; x++) {
-        traced_ray primary;
         rti_hit hit;
         primary_ray(h, &c->column[x], &c->row, &primary);
 #ifdef RT_COUNT
