@@ -158,7 +158,8 @@ on the first traversal (traverse_classic.c); sw_best is the fastest software we 
 What Xrti 1.0 (rti, rtimt, rtiwt, rtirtl) touches: the leaf test only (rtild.s, rti.s, rtiget.s for
 primary rays; the hit flag alone for shadow rays). Xrti 2 (rtibvh) also takes the box tests: rtray.s
 once per ray, rtnode.s per BVH2 node, rttri.s/rtany.s per triangle (its rti.s column counts all of
-them); the traversal loop stays on the core. Neither touches ray generation, shading, or the scene
+them); the traversal loop stays on the core. rtitri, an ablation step, is sw_best's traversal with
+Xrti 2's rtray.s and triangle tests only. Neither touches ray generation, shading, or the scene
 load and image write (outside the counted frame). f = the leaf test's share of the
 frame's cycles; "Amdahl" = 1/((1-f) + f/S) with f of the best software leaf test and S its per-test
 leaf cycles over the variant's; "measured" = the baseline's frame cycles over the variant's. rtirtl
