@@ -5,7 +5,8 @@
 #include "rti.h"
 
 typedef struct {
-    rti_block block; /* the ray sits in the accelerator's input order; each test copies a triangle in */
+    rti_block block; /* the ray sits in Xrti 1.0's input order; each of its tests copies a triangle in */
+    float t_max;     /* after block.ray: Xrti 2's rtray.s reads origin, direction, t_max in place (traversal.h) */
 } traced_ray;
 
 /* Returns 1 if the ray hits the triangle; then, if want_hit, *hit holds t, b1, b2. Shadow rays

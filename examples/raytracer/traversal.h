@@ -11,6 +11,7 @@
 #ifndef TRAVERSAL_H
 #define TRAVERSAL_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "leaf_test.h"
@@ -40,6 +41,18 @@ typedef enum { CLOSEST_HIT, ANY_HIT } query;
  * inlined into its caller: the cycle breakdown charges the function to traversal and box tests
  * (xrti/render/parts.py). */
 int trace(const scene *s, traced_ray *ray, query q, rti_hit *best);
+
+/* The ray as Xrti 2's rtray.s reads it (rti2_ray: origin, direction, t_max), in place: block.ray
+ * and t_max are adjacent in traced_ray, so loading the ray copies nothing. */
+_Static_assert(offsetof(traced_ray, t_max) == offsetof(traced_ray, block.ray) + offsetof(rti2_ray, t_max) &&
+                   offsetof(rti2_ray, origin) == offsetof(rti_ray, origin) &&
+                   offsetof(rti2_ray, direction) == offsetof(rti_ray, direction),
+               "traced_ray's ray and t_max must be Xrti 2's rti2_ray");
+static inline const rti2_ray *unit_ray(traced_ray *ray, float t_max)
+{
+    ray->t_max = t_max;
+    return (const rti2_ray *)&ray->block.ray;
+}
 
 /* ---- the counting build ---- */
 

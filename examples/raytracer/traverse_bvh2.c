@@ -190,8 +190,7 @@ int trace(const scene *s, traced_ray *ray, query q, rti_hit *best)
     const float inv_x = 1.0f / d.x, inv_y = 1.0f / d.y, inv_z = 1.0f / d.z;
     const ray_planes r = {inv_x, inv_y, inv_z, o.x, o.y, o.z, o.x * inv_x, o.y * inv_y, o.z * inv_z};
 #ifdef RT_XRTI2_LEAVES
-    const rti2_ray unit_ray = {o, d, FAR};
-    rti2_load_ray(&unit_ray);
+    rti2_load_ray(unit_ray(ray, FAR));
 #endif
 #ifdef RT_NO_SIGN_PLANES
     return traverse(s, ray, q, best, r, 0, 0, 0);

@@ -10,8 +10,7 @@
 
 int trace(const scene *s, traced_ray *ray, query q, rti_hit *best)
 {
-    const rti2_ray r = {ray->block.ray.origin, ray->block.ray.direction, FAR};
-    rti2_load_ray(&r);
+    rti2_load_ray(unit_ray(ray, FAR));
     int index = xrtibvh_walk(s, q, FAR);
     return q == ANY_HIT ? index : xrtibvh_closest_hit(best);
 }
