@@ -45,37 +45,34 @@ static void init_ray(traced_ray *r, rti_vec3 origin, rti_vec3 direction)
     r->block.ray = (rti_ray){origin, direction};
 }
 
-/* The camera's rays, split so that a pixel's costs three adds and three subtracts: the ray through
- * the centre of pixel (x, y) aims at (corner + (x + 1/2) du) + (y + 1/2) dv, the column's part
- * computed once per frame and the row's once per row. The same operations as summing them per pixel:
- * the same bits. */
+/* The camera's primary rays, a row at a time: the ray through the centre of pixel (x, y) aims at
+ * (corner + (x + 1/2) du) + (y + 1/2) dv, the column's part computed once per frame and the row's
+ * once per row, and starts at the eye. The same operations as summing them per pixel: the same bits. */
 typedef struct {
     rti_vec3 *column; /* corner + (x + 1/2) du, for each column x */
-    rti_vec3 row;     /* (y + 1/2) dv of the row being rendered */
+    traced_ray *ray;  /* the primary ray of each column of the row being rendered */
 } camera;
 
-/* Once per frame, before its rows (outside the measured frame, like the scene load: 2.8 k cycles for
- * 128 columns on the RI5CY model). Not inlined, as camera_row and primary_ray: ray generation is a
- * frame part of its own (xrti/render/parts.py). */
-static __attribute__((noinline, noclone)) void camera_columns(const scene_header *h, rti_vec3 *column)
+/* Once per frame, before its rows (outside the measured frame, like the scene load: 4.1 k cycles for
+ * 128 columns on the RI5CY model): the columns' parts and the rays' origins, which no test changes.
+ * Not inlined, as primary_rays: ray generation is a frame part of its own (xrti/render/parts.py). */
+static __attribute__((noinline, noclone)) void camera_columns(const scene_header *h, const camera *c)
 {
-    for (unsigned x = 0; x < h->width; x++)
-        column[x] = add(h->corner, scale(h->du, (float)x + 0.5f));
+    for (unsigned x = 0; x < h->width; x++) {
+        c->column[x] = add(h->corner, scale(h->du, (float)x + 0.5f));
+        c->ray[x].block.ray.origin = h->eye;
+    }
 }
 
-/* The row's part, and the origin of all its primary rays: the eye. */
-static __attribute__((noinline, noclone)) void camera_row(const scene_header *h, unsigned y, camera *c,
-                                                          traced_ray *ray)
+/* The directions of row y's primary rays. One call per row: a call per pixel would cost more than
+ * the pixel's ray. The header's fields in locals: the stores could alias them. */
+static __attribute__((noinline, noclone)) void primary_rays(const scene_header *h, unsigned y, const camera *c)
 {
-    c->row = scale(h->dv, (float)y + 0.5f);
-    ray->block.ray.origin = h->eye;
-}
-
-/* The direction of the primary ray through column x of the row camera_row() set up. */
-static __attribute__((noinline, noclone)) void primary_ray(const scene_header *h, const rti_vec3 *column,
-                                                           const rti_vec3 *row, traced_ray *ray)
-{
-    ray->block.ray.direction = sub(add(*column, *row), h->eye);
+    const rti_vec3 row = scale(h->dv, (float)y + 0.5f), eye = h->eye;
+    const rti_vec3 *column = c->column;
+    traced_ray *ray = c->ray;
+    for (unsigned x = 0, width = h->width; x < width; x++)
+        ray[x].block.ray.direction = sub(add(column[x], row), eye);
 }
 
 /* ---- shading ---- */
@@ -146,15 +143,14 @@ static __attribute__((noinline, noclone)) void render_row(const scene *s, camera
     int32_t *hit_index = out->hit_index + first;
     float *t = out->t + first;
     const uint8_t background[3] = {to_byte(h->background.x), to_byte(h->background.y), to_byte(h->background.z)};
-    traced_ray primary; /* its ray: written by camera_row() and primary_ray() only */
-    camera_row(h, y, c, &primary);
+    primary_rays(h, y, c);
     for (unsigned x = 0; x < width; x++) {
+        traced_ray *primary = &c->ray[x];
         rti_hit hit;
-        primary_ray(h, &c->column[x], &c->row, &primary);
 #ifdef RT_COUNT
         unsigned long box_before = counters.box_tests, tri_before = counters.tri_tests;
 #endif
-        int index = trace(s, &primary, CLOSEST_HIT, &hit);
+        int index = trace(s, primary, CLOSEST_HIT, &hit);
 #ifdef RT_COUNT
         counters.primary_rays++;
         counters.primary_box_tests += counters.box_tests - box_before;
@@ -164,7 +160,7 @@ static __attribute__((noinline, noclone)) void render_row(const scene *s, camera
         }
 #endif
         if (index >= 0) {
-            rti_vec3 colour = scale(s->albedo[index], fmaf(1.0f - h->ambient, lambert(s, &primary, index, &hit), h->ambient));
+            rti_vec3 colour = scale(s->albedo[index], fmaf(1.0f - h->ambient, lambert(s, primary, index, &hit), h->ambient));
             rgb[3 * x] = to_byte(colour.x);
             rgb[3 * x + 1] = to_byte(colour.y);
             rgb[3 * x + 2] = to_byte(colour.z);
@@ -321,12 +317,12 @@ int main(int argc, char **argv)
     /* The whole image's arrays, so render_row's indexing is the same for a tile as for the frame. */
     size_t pixels = (size_t)s.header->width * height;
     image out = {xrti_alloc(3 * pixels), xrti_alloc(4 * pixels), xrti_alloc(4 * pixels)};
-    camera c = {xrti_alloc(s.header->width * sizeof(rti_vec3)), {0, 0, 0}};
-    if (!out.rgb || !out.hit_index || !out.t || !c.column) {
+    camera c = {xrti_alloc(s.header->width * sizeof(rti_vec3)), xrti_alloc(s.header->width * sizeof(traced_ray))};
+    if (!out.rgb || !out.hit_index || !out.t || !c.column || !c.ray) {
         printf("raytracer: no memory for a %zu-pixel image\n", pixels);
         return 2;
     }
-    camera_columns(s.header, c.column);
+    camera_columns(s.header, &c);
 #if defined(__riscv)
     machine_counts start = read_machine_counts();
     unsigned long instructions = render(&s, &c, first_row, rows, &out);

@@ -9,8 +9,7 @@ from __future__ import annotations
 PARTS = ("ray generation", "traversal and box tests", "leaf tests", "shading")
 
 PART_OF = {
-    "primary_ray": "ray generation",  # raytracer.c: the camera ray of a pixel
-    "camera_row": "ray generation",  # its row's part, once per row (the columns' part: before the frame)
+    "primary_rays": "ray generation",  # raytracer.c: the camera rays of a row (the columns' part: before the frame)
     "trace": "traversal and box tests",  # traverse_*.c: the traversal with its box tests inlined
     "leaf_test": "leaf tests",  # leaf_test.c, and the software tests it calls (sw_intersect.c)
     "sw_paper_intersect": "leaf tests",
