@@ -20,6 +20,12 @@
 enum { RTITRACE_HIT = 1, RTITRACE_INCOMPLETE = 2 };
 enum { RTITRACE_STACK = 16 }; /* the unit's stack entries */
 
+/* Statistics CSRs (only with --isa=..._xrtitrace): read them with rti_read_csr() of rti.h. */
+#define RTITRACE_CSR_RTTRACECNT 0xCC8    /* rttrace.s and rtocc.s executed */
+#define RTITRACE_CSR_RTTRACECYCLES 0xCC9 /* their annotated accelerator cycles */
+#define RTITRACE_CSR_RTTRACENODES 0xCCA  /* nodes the walks tested */
+#define RTITRACE_CSR_RTTRACETRIS 0xCCB   /* triangles the walks tested */
+
 #if defined(__riscv)
 
 #ifdef XRTI_ASM_MNEMONICS

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "plugin.h"
+#include "xrti_encoding.h"
 #include "xrti_variants.h"
 
 namespace xrtitrace {
@@ -34,15 +35,25 @@ static cycle_table load_cycles() {
 
 hart_t::hart_t() : cycles(load_cycles()) { add_statistics([this] { return statistics_json(); }); }
 
+std::vector<csr_t_p> hart_t::get_csrs(processor_t& proc) const {
+  return {std::make_shared<counter_csr_t>(&proc, CSR_RTTRACECNT, &stats.instructions),
+          std::make_shared<counter_csr_t>(&proc, CSR_RTTRACECYCLES, &stats.accelerator_cycles),
+          std::make_shared<counter_csr_t>(&proc, CSR_RTTRACENODES, &stats.nodes),
+          std::make_shared<counter_csr_t>(&proc, CSR_RTTRACETRIS, &stats.triangles)};
+}
+
 unsigned hart_t::count(op o, uint32_t rd, const xrtitrace_tally& steps) {
   const unsigned form = unsigned(o);
   unsigned total = cycles.start + steps.nodes * cycles.node + steps.pops * cycles.pop + cycles.end;
   for (unsigned e = 0; e < XRTI2_TRI_EXITS; e++) {
     total += steps.triangle_exits[e] * cycles.triangle[form][e];
     stats.triangle_exits[form][e] += steps.triangle_exits[e];
+    stats.triangles += steps.triangle_exits[e];
   }
   stats.executed[form]++;
   stats.cycles[form] += total;
+  stats.instructions++;
+  stats.accelerator_cycles += total;
   stats.incomplete[form] += (rd & XRTITRACE_INCOMPLETE) != 0;
   stats.nodes += steps.nodes;
   stats.pops += steps.pops;

@@ -27,6 +27,7 @@ struct cycle_table {
 
 struct statistics {
   uint64_t executed[OPS] = {}, cycles[OPS] = {}, incomplete[OPS] = {};
+  uint64_t instructions = 0, accelerator_cycles = 0, triangles = 0;  // the CSRs' totals (and nodes)
   uint64_t nodes = 0, pops = 0, triangle_exits[2][XRTI2_TRI_EXITS] = {}, max_depth = 0;
 };
 
@@ -37,6 +38,7 @@ class hart_t : public extension_t {
   const char* name() const override { return EXTENSION; }
   std::vector<insn_desc_t> get_instructions(const processor_t& proc) override;  // xrtitrace.cc
   std::vector<disasm_insn_t*> get_disasms(const processor_t* proc) override;    // xrtitrace.cc
+  std::vector<csr_t_p> get_csrs(processor_t& proc) const override;
 
   // One finished walk: counts it and returns its cycles.
   unsigned count(op o, uint32_t rd, const xrtitrace_tally& steps);

@@ -284,3 +284,73 @@ def test_without_xrtibvh_the_family_is_illegal(trap_run):
                             "--extension=rtitrace", "-m0x80000000:0x10000000", str(elf)],
                            capture_output=True, text=True, timeout=120)
     assert last_trap(alone.stdout) == (3, CAUSE_ILLEGAL, 0x707B)  # rtray.s and rtsave are illegal too
+
+
+# ---- INCOMPLETE: a tree deeper than the stack, and the ray tracer's fallback ----
+
+@pytest.mark.needs("host", "plugin")
+@pytest.mark.parametrize("xlen", ["rv32", "rv64"])
+def test_a_deep_tree_is_incomplete_and_the_fallback_finds_the_hit(tmp_path, xlen):
+    """tests/programs/xrtitrace_fallback.c's comb: 24 levels, each pushing a leaf. The walk drops the
+    leaves of levels 16 on (INCOMPLETE, its best hit level 0's at t = 13), the ray tracer's trace()
+    finishes with Xrti 2's loop and finds level 20's at t = 8; a shadow ray whose only occluder was
+    dropped is answered by the fallback too."""
+    from xrti.paths import ROOT
+    from xrti.sim.toolchain import build_program
+
+    elf = build_program([PROGRAMS / "xrtitrace_fallback.c", ROOT / "examples/raytracer/traverse_xrtitrace.c"],
+                        tmp_path / "fallback.elf", xlen=xlen,
+                        cflags=["-DRT_TRAVERSAL=RT_TRAVERSAL_XRTITRACE", f"-I{ROOT / 'examples/raytracer'}"])
+    run = spike.run(elf, variant="rtitrace", xlen=xlen)
+    assert run.returncode == 0, run.stdout + run.stderr[-2000:]
+    out = run.stdout
+    assert "closest walk 3 primitive 0 t_max 41500000" in out  # HIT | INCOMPLETE, t = 13
+    assert "closest trace 20 t 41000000" in out  # t = 8
+    assert "closest occ 1" in out  # the first triangle tested answers a shadow ray, whatever was dropped
+    assert "shadow walk 2 primitive -1" in out and "shadow occ 2" in out  # INCOMPLETE, nothing answered
+    assert "shadow trace 20 t 41000000" in out and "shadow any 20" in out
+    trace = next(h for h in run.stats["harts"] if h["variant"] == "rtitrace")
+    assert trace["max_depth"] == CONSTANTS["stack"] and trace["incomplete"] == {"rttrace.s": 4, "rtocc.s": 2}
+
+
+@pytest.mark.needs("host", "plugin", "examples")
+def test_bunny_frame_in_the_unit_is_watertight_host_exact_and_makes_sw_bests_tests(tmp_path):
+    """The ray tracer's trace build (traverse_xrtitrace.c) on a closed mesh: the image against the
+    fp64 reference (0 differing pixels, 0 cracks), the host build's bits equal Spike's, the walk's
+    node and triangle tests per ray exactly sw_best's (the same order), and far fewer core
+    instructions than Xrti 2's loop."""
+    import json
+
+    from xrti.render import cli as render_cli
+
+    assert render_cli.main(["bunny", "--size", "24", "--variants", "sw_best,rtibvh,rtitrace", "--cycles", "counted",
+                            "--out", str(tmp_path), "--quiet"]) == 0
+    rows = {r["variant"]: r for r in json.loads((tmp_path / "report.json").read_text())}
+    mine = rows["rtitrace"]
+    assert mine["differing_pixels"] == 0 and mine["crack_pixels"] == 0 and mine["host_equal"] is True
+    for counts in ("box_tests_per_ray", "tri_tests_per_ray", "tri_tests_per_primary_hit"):
+        assert mine[counts] == rows["sw_best"][counts] > 1
+    assert mine["instructions"] < rows["rtibvh"]["instructions"] / 2
+
+
+# ---- the header against the spec ----
+
+@pytest.mark.parametrize("compiler", ["gcc", "clang"])
+@pytest.mark.parametrize("xlen", ["rv32", "rv64"])
+def test_header_words_equal_the_spec(tmp_path, compiler, xlen):
+    from test_intrinsics import compile_object, custom3_words
+
+    words = custom3_words(compile_object(compiler, xlen, PROGRAMS / "all_intrinsics_trace.c", tmp_path / "a.o"))
+    decoded = sorted(spec.decode(word, "xrtitrace")[0].mnemonic for word in words if spec.decode(word, "xrtitrace"))
+    assert len(words) == 2 and decoded == ["rtocc.s", "rttrace.s"]
+
+
+def test_header_constants_and_csrs_are_the_specs():
+    from xrti.paths import ROOT
+
+    text = (ROOT / "intrinsics" / "rtitrace.h").read_text()
+    csrs = {name.lower(): int(value, 16) for name, value in re.findall(r"#define RTITRACE_CSR_(\w+) (0x[0-9A-F]+)", text)}
+    assert csrs == spec.csrs("xrtitrace")
+    result = spec.family("xrtitrace")["result"]
+    assert f"RTITRACE_HIT = {1 << result['hit']}, RTITRACE_INCOMPLETE = {1 << result['incomplete']}" in text
+    assert f"RTITRACE_STACK = {CONSTANTS['stack']} " in text

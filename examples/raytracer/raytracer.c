@@ -259,6 +259,10 @@ static int write_image(const char *path, const image *out, size_t first, size_t 
  * build: all its instructions, counted as rti). */
 typedef struct { unsigned long rti, rtild, accelerator_cycles; } machine_counts;
 
+#if RT_TRAVERSAL == RT_TRAVERSAL_XRTITRACE
+#include "rtitrace.h" /* the trace family's CSRs */
+#endif
+
 static machine_counts read_machine_counts(void)
 {
     machine_counts c;
@@ -266,6 +270,10 @@ static machine_counts read_machine_counts(void)
     c.rti = rti_read_csr(RTI2_CSR_RTBVHCNT);
     c.rtild = 0;
     c.accelerator_cycles = rti_read_csr(RTI2_CSR_RTBVHCYCLES);
+#elif RT_TRAVERSAL == RT_TRAVERSAL_XRTITRACE /* the walks, and Xrti 2's ray loads, readbacks and fallbacks */
+    c.rti = rti_read_csr(RTI2_CSR_RTBVHCNT) + rti_read_csr(RTITRACE_CSR_RTTRACECNT);
+    c.rtild = 0;
+    c.accelerator_cycles = rti_read_csr(RTI2_CSR_RTBVHCYCLES) + rti_read_csr(RTITRACE_CSR_RTTRACECYCLES);
 #else
     c.rti = rti_read_csr(RTI_CSR_RTICNT);
     c.rtild = rti_read_csr(RTI_CSR_RTILDCNT);

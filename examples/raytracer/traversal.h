@@ -20,6 +20,7 @@
 #define RT_TRAVERSAL_CLASSIC 1 /* traverse_classic.c */
 #define RT_TRAVERSAL_BVH2 2    /* traverse_bvh2.c */
 #define RT_TRAVERSAL_XRTIBVH 3 /* traverse_xrtibvh.c: Xrti 2's instructions */
+#define RT_TRAVERSAL_XRTITRACE 4 /* traverse_xrtitrace.c: the walk in the unit (the trace family) */
 #ifndef RT_TRAVERSAL
 #define RT_TRAVERSAL RT_TRAVERSAL_CLASSIC
 #endif

@@ -111,11 +111,13 @@ def best_software(rows: list[Row]) -> Row | None:
 
 def add_speedups(rows: list[Row]) -> None:
     """Against the best software variant of the scene's run: measured, and Amdahl's prediction from
-    the baseline's f and the ratio of per-test leaf cycles."""
+    the baseline's f and the ratio of per-test leaf cycles (none where no leaf test runs on the core: the
+    trace family tests the leaves inside its walk)."""
     base = best_software(rows)
     for r in rows if base else ():
         r.speedup_measured = base.cycles / r.cycles
-        r.speedup_predicted = amdahl(base.leaf_share_f, base.leaf_cycles_per_test / r.leaf_cycles_per_test)
+        if r.leaf_cycles_per_test:
+            r.speedup_predicted = amdahl(base.leaf_share_f, base.leaf_cycles_per_test / r.leaf_cycles_per_test)
 
 
 COLUMNS = [("variant", "variant", "{}"), ("tri_tests_per_ray", "tri/ray", "{:.2f}"), ("box_tests_per_ray", "box/ray", "{:.1f}"),

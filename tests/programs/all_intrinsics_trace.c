@@ -1,0 +1,12 @@
+/* Every trace-family intrinsic once, for the header-against-spec word test. */
+#include "rtitrace.h"
+
+static rti2_node nodes[2];
+static rti_triangle triangles[2];
+volatile unsigned x_sink;
+
+void all_intrinsics_trace(void)
+{
+    x_sink = rtitrace_closest_hit(nodes, triangles);
+    x_sink = rtitrace_any_hit(nodes, triangles);
+}
