@@ -32,8 +32,7 @@ static inline unsigned walk(const scene *s, query q)
 
 int trace(const scene *s, traced_ray *ray, query q, rti_hit *best)
 {
-    const rti2_ray r = {ray->block.ray.origin, ray->block.ray.direction, FAR};
-    rti2_load_ray(&r);
+    rti2_load_ray(unit_ray(ray, FAR));
     unsigned result = walk(s, q);
     int index = -1;
     if (result & RTITRACE_INCOMPLETE)
