@@ -93,8 +93,8 @@ def test_unlisted_instruction_is_class_other(kernel, tmp_path):
 
 
 def test_report_names_model_table_and_isa(kernel, tmp_path):
-    summary = cycles.measure(kernel("straight"), window="kernel")
-    assert (summary["model"], summary["isa"], summary["partial"]) == ("ri5cy", "rv32imfc_xrti", False)
+    summary = cycles.measure(kernel("straight"), window="kernel")  # built for rv32imf: Spike runs what the ELF is
+    assert (summary["model"], summary["isa"], summary["partial"]) == ("ri5cy", "rv32imf_xrti", False)
     cycles.write_outputs(summary, tmp_path)
     assert json.loads((tmp_path / "cycles.json").read_text())["modes"]["detailed"]["cycles"] == STRAIGHT
 

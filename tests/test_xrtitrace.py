@@ -278,9 +278,10 @@ def test_without_xrtibvh_the_family_is_illegal(trap_run):
     assert last_trap(runs["rtibvh"].stdout) == (1, CAUSE_ILLEGAL, 0x707B)
     import subprocess
 
+    from xrti.isa.elf import elf_isa
     from xrti.paths import PLUGIN, spike_binary
 
-    alone = subprocess.run([str(spike_binary()), f"--extlib={PLUGIN}", f"--isa={spike.ISA[xlen]}",
+    alone = subprocess.run([str(spike_binary()), f"--extlib={PLUGIN}", f"--isa={elf_isa(elf)}",
                             "--extension=rtitrace", "-m0x80000000:0x10000000", str(elf)],
                            capture_output=True, text=True, timeout=120)
     assert last_trap(alone.stdout) == (3, CAUSE_ILLEGAL, 0x707B)  # rtray.s and rtsave are illegal too

@@ -28,6 +28,7 @@ import tempfile
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from xrti.isa.elf import elf_isa
 from xrti.parallel import jobs as parallel
 from xrti.paths import BUILD
 from xrti.render import mesh as mesh_module
@@ -43,7 +44,9 @@ from xrti.render.report import (CYCLE_MODELS, Measured, Row, add_speedups, frame
 from xrti.render.scene import build_scene
 
 
-ISA_NAME = {"rv32": "rv32imf", "rv64": "rv64gc"}  # examples/raytracer/build.mk
+def isa_name(variant: str, xlen: str) -> str:
+    """The ISA the variant's frame runs on (its ELF's, as Spike is given it): rv32imf, rv64imafdc."""
+    return elf_isa(elf(variant, xlen=xlen))
 
 
 def detailed_frame(variant: str, scene_path: Path, size, workdir: Path, xlen: str, quiet: bool,
@@ -65,7 +68,7 @@ def detailed_frame(variant: str, scene_path: Path, size, workdir: Path, xlen: st
     parts = frame_parts({symbol: count.cycles for symbol, count in hart.functions.items()})
     by_class = {key: {"instructions": count.instructions, "cycles": count.cycles}
                 for key, count in hart.window.classes.items()}
-    measured = Measured("detailed", ISA_NAME[xlen], hart.window.cycles, parts["leaf tests"], run.instructions_per_s,
+    measured = Measured("detailed", isa_name(variant, xlen), hart.window.cycles, parts["leaf tests"], run.instructions_per_s,
                         by_class=by_class, parts=parts)
     return read_frame(image, tile_size(size, rows), counters, run.wall_s, plugin_counts(run.stats)), measured
 
@@ -74,7 +77,7 @@ def modelled_cycles(model: str, variant: str, scene_path: Path, frame: Frame, co
                     xlen: str, quiet: bool, rows: tuple[int, int] | None = None) -> Measured:
     """The frame under the counted or fast model; counts is the counting build's run of it."""
     if model == "counted":
-        return Measured(model, ISA_NAME[xlen], frame_cycles(frame.counters), leaf_cycles(counts.counters),
+        return Measured(model, isa_name(variant, xlen), frame_cycles(frame.counters), leaf_cycles(counts.counters),
                         frame.counters["instret"] / frame.wall_s)
     from xrti.timing import cycles
 
@@ -85,7 +88,7 @@ def modelled_cycles(model: str, variant: str, scene_path: Path, frame: Frame, co
         return summary["modes"][model]
 
     whole = window("render_row")
-    return Measured(model, ISA_NAME[xlen], whole["cycles"], window("leaf_test")["cycles"], whole["instructions_per_s"],
+    return Measured(model, isa_name(variant, xlen), whole["cycles"], window("leaf_test")["cycles"], whole["instructions_per_s"],
                     whole["by_class"])
 
 
@@ -217,7 +220,7 @@ def render_scenes(names, size: int, variants, out: Path, cycle_model: str = "det
         write_montage(out / f"{label}-montage.png", images, differences, f"{label}, {size}×{size}")
         if parts:
             write_parts_chart(out / f"{label}-parts.png", parts,
-                              f"{label} {size}×{size}: where the frame's cycles go ({cycle_model}, {ISA_NAME[xlen]})")
+                              f"{label} {size}×{size}: where the frame's cycles go ({cycle_model}, {', '.join(dict.fromkeys(isa_name(v, xlen) for v in parts))})")
         rows += scene_rows
     return rows
 

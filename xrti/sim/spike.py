@@ -9,9 +9,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from xrti.isa import variants as variant_table
+from xrti.isa.elf import elf_isa, elf_xlen
 from xrti.paths import PLUGIN, spike_binary
 
-ISA = {"rv32": "rv32imfc", "rv64": "rv64gc"}
 VARIANTS = tuple(variant_table.variants())  # every family's, from spec/variants.toml
 
 
@@ -27,23 +27,27 @@ class SpikeRun:
         return next(h for h in self.stats["harts"] if h["hart"] == i)
 
 
-def command(elf, variant: str = "rti", xlen: str = "rv64", enable: str = "isa", harts: int = 1,
+def command(elf, variant: str = "rti", xlen: str | None = None, enable: str = "isa", harts: int = 1,
             log: bool = False, commits: bool = False, memory: str | None = None, extra=(), args=()) -> list[str]:
-    """The spike command line. enable='isa' uses --isa=<base>_x<variant> (CSRs installed);
-    'extension' uses --extension=<variant>; None runs without the plugin. `extra` are Spike
-    options; `args` go to the program's main(argc, argv)."""
+    """The spike command line, on the ISA the ELF was built for (its arch attribute: rv32imf, rv64imafdc...).
+    enable='isa' uses --isa=<base>_x<variant> (CSRs installed); 'extension' uses --extension=<variant>;
+    None runs without the plugin. xlen, if given, is what the caller expects the ELF to be. `extra`
+    are Spike options; `args` go to the program's main(argc, argv)."""
     if variant not in VARIANTS:
         raise ValueError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
+    if xlen is not None and elf_xlen(elf) != xlen:
+        raise ValueError(f"{elf} is an {elf_xlen(elf)} ELF, not {xlen}")
+    base = elf_isa(elf)
     cmd = [str(spike_binary())]
     if enable is not None:
         cmd.append(f"--extlib={PLUGIN}")
     enabled = variant_table.enabled_with(variant)  # with the families it requires (xrtitrace: xrtibvh)
     if enable == "isa":
-        cmd.append("_".join([f"--isa={ISA[xlen]}", *(variant_table.variants()[v].isa for v in enabled)]))
+        cmd.append("_".join([f"--isa={base}", *(variant_table.variants()[v].isa for v in enabled)]))
     elif enable == "extension":
-        cmd += [f"--isa={ISA[xlen]}", *(f"--extension={v}" for v in enabled)]
+        cmd += [f"--isa={base}", *(f"--extension={v}" for v in enabled)]
     elif enable is None:
-        cmd.append(f"--isa={ISA[xlen]}")
+        cmd.append(f"--isa={base}")
     else:
         raise ValueError("enable must be 'isa', 'extension' or None")
     if harts != 1:
