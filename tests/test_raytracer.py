@@ -101,6 +101,19 @@ def test_software_variants_test_the_same_triangles(counted_frames):
     assert best["tri_tests"] == pytest.approx(classic["tri_tests"], rel=0.1)
 
 
+def test_rtitri_is_sw_best_with_the_units_ray_state_and_triangle_tests(counted_frames):
+    """The ablation build walks sw_best's tree in software: the same hits and, but for culling ties
+    at the unit's own t, the same box and triangle tests; Xrti 2 takes each ray once (rtray.s) and
+    each triangle test (rttri.s, rtany.s), and no node (its count stays below rtibvh's by them)."""
+    best, tri, bvh = (counted_frames[v].counters for v in ("sw_best", "rtitri", "rtibvh"))
+    assert tri["primary_hits"] == best["primary_hits"] and tri["shadow_rays"] == best["shadow_rays"]
+    assert tri["tri_tests"] == pytest.approx(best["tri_tests"], rel=0.01)
+    assert tri["box_tests"] == pytest.approx(best["box_tests"], rel=0.01)
+    rays = tri["primary_rays"] + tri["shadow_rays"]
+    assert tri["rti"] >= rays + tri["tri_tests"]
+    assert bvh["rti"] - tri["rti"] >= bvh["box_tests"] // 2  # rtibvh's rtnode.s, one per two boxes
+
+
 def test_ray_tracer_elfs_are_rv32imf_without_compressed_instructions():
     """The RI5CY model does not time compressed fetch: no RVC flag (e_flags bit 0), ELF class 32."""
     for variant in VARIANTS:
