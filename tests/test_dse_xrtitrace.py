@@ -186,3 +186,21 @@ def test_spec_rows_are_the_default_designs_schedule(tmp_path):
     assert [r for r in emitted if r[0] == xrtitrace.TABLE] == [r for r in spec if r[0] == xrtitrace.TABLE]
     assert all(DEFAULT_DESIGN in r[4] for r in spec if r[0] == xrtitrace.TABLE)
     assert [r for r in emitted if r[0] != xrtitrace.TABLE] == [r for r in spec if r[0] != xrtitrace.TABLE]
+
+
+@pytest.mark.needs("host", "plugin", "examples")
+def test_the_unit_sweep_runs_each_design_on_a_frame(tmp_path):
+    """rti dse --family xrti2: each design's table through RTI_CYCLES on the in-Spike RI5CY model; more
+    ports, fewer frame cycles; equal tables share a frame; the speedup is against sw_best's frame."""
+    assert cli.main(["dse", "--family", "xrti2", "--frames", "cornell", "--frame-size", "8", "--xrti2-variants",
+                     "rtibvh", "--mem-counts", "1,4", "--fma-counts", "4", "--div-counts", "3", "--cmp-counts", "4,8",
+                     "--out", str(tmp_path), "--quiet"]) == 0
+    with open(tmp_path / "xrti2_designs.csv", newline="") as f:
+        rows = {r["design"]: r for r in csv.DictReader(f)}
+    one, four = (rows[f"rtibvh:free:FMA4x1p:DIV3x12i:CMP4x1p:MEM{p}x1p"] for p in (1, 4))
+    assert int(one["frame_cycles"]) > int(four["frame_cycles"])
+    assert float(four["speedup_over_sw_best"]) > float(one["speedup_over_sw_best"]) > 0
+    # 8 compares instead of 4 change no rtibvh figure: the same table, the same frame, more area
+    more = rows["rtibvh:free:FMA4x1p:DIV3x12i:CMP8x1p:MEM1x1p"]
+    assert more["frame_cycles"] == one["frame_cycles"] and float(more["area_proxy"]) > float(one["area_proxy"])
+    assert (tmp_path / "xrti2_pareto.png").stat().st_size > 0 and "Pareto front" in (tmp_path / "xrti2.md").read_text()
