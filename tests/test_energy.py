@@ -11,7 +11,7 @@ from conftest import example
 from xrti.dse import dataflow
 from xrti.energy import cli, paper
 from xrti.energy.frame import accelerator_um2, frame_energy_report, measure_program, plugin_counts
-from xrti.energy.model import ENERGY_FILE, PARTS, Breakdown, Model, load, run_energy
+from xrti.energy.model import ENERGY_FILE, PARTS, Breakdown, Model, by_mnemonic, load, run_energy
 
 pytestmark = pytest.mark.needs()  # pure Python, but for the real runs (marked)
 
@@ -190,6 +190,17 @@ def test_xrti2_units_are_the_designs_behind_the_cycle_table():
     4 compares x 0.05 + 1 port x 0.05 = 5.69 FMA slices (spec/units.toml)."""
     model = load()
     assert accelerator_um2("rtibvh") == pytest.approx(5.69 * model.fma_um2)
+
+
+def test_custom_instructions_leave_their_timing_class_for_their_own_entry():
+    """The in-Spike model counts rtnode.s and rttri.s as rti.s and rtray.s as rtild.s (their timing);
+    the plugin's counts move them to their own [core.classes] entries, with their own words."""
+    model = load()
+    moved = by_mnemonic({"alu": 100, "rti.s": 50, "rtild.s": 10}, {"rtnode.s": 40, "rttri.s": 10, "rtray.s": 10})
+    assert moved == {"alu": 100, "rti.s": 0, "rtild.s": 0, "rtnode.s": 40, "rttri.s": 10, "rtray.s": 10}
+    assert model.core_energy(moved).data == pytest.approx((40 * 12 + 10 * 9 + 10 * 7) * 5.0)
+    with pytest.raises(ValueError, match="rtnode.s"):
+        by_mnemonic({"rti.s": 1}, {"rtnode.s": 2})
 
 
 def test_trace_steps_cost_their_dataflows_operations_and_words():

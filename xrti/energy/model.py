@@ -18,6 +18,7 @@ from xrti.paths import ROOT
 ENERGY_FILE = ROOT / "spec" / "energy.toml"
 PARTS = ("core", "fetch", "data", "accelerator", "static")  # Breakdown's fields, in stacking order
 STEPS = "rtitrace_step"  # the key of the trace unit's walk steps among a run's plugin counts
+INSTRUCTIONS = "instructions"  # the key of the plugin's per-mnemonic counts among them
 
 
 @dataclass(frozen=True)
@@ -180,9 +181,9 @@ class Model:
 
     def tests_energy(self, variant: str, exits: dict[str, dict[str, int]]) -> float:
         """pJ of a run's tests counted per instruction ({instruction: {exit: count}}, as Xrti 2's
-        statistics give them); the trace unit's steps (key STEPS) are trace_step_energy's."""
+        statistics give them)."""
         return sum(_weighted(self.test_exit_energy(variant, insn), counts, f"{variant} {insn}")
-                   for insn, counts in exits.items() if insn != STEPS and any(counts.values()))
+                   for insn, counts in exits.items() if any(counts.values()))
 
     def trace_step_pj(self) -> dict[str, tuple[int, float]]:
         """{rtitrace_step key: (data words read, pJ in the unit)} of one step of the trace unit: the
@@ -214,6 +215,25 @@ class Model:
         return words * self.energy["sram_32b"], sum(n * per_key[k][1] for k, n in steps.items() if n)
 
 
+def by_mnemonic(by_class: dict, instructions: dict[str, int]) -> dict[str, int]:
+    """A timing model's counts per class ({class: instructions, ...}, as the in-Spike model's window
+    gives them: custom instructions under their timing class, spec/xrti.toml `timing`) with the custom
+    instructions the plugin counted moved to their own [core.classes] entries: rtnode.s (timed like
+    rti.s) costs its 12 words and its box arithmetic, rtray.s (timed like rtild.s) its 7 words."""
+    from xrti.isa import spec
+
+    timing = {i["mnemonic"]: i.get("timing") for i in spec.load()["instruction"]}
+    out = {key: _instructions(counts) for key, counts in by_class.items()}
+    for mnemonic, n in instructions.items():
+        cls = timing.get(mnemonic)
+        if n and cls and cls != mnemonic and cls in out:
+            if out[cls] < n:
+                raise ValueError(f"the plugin counted {n} {mnemonic}, the timing model {out[cls]} of its class {cls}")
+            out[cls] -= n
+            out[mnemonic] = out.get(mnemonic, 0) + n
+    return out
+
+
 def _weighted(per_exit: dict[str, float], exits: dict[str, int], what: str) -> float:
     unknown = set(e for e, n in exits.items() if n) - set(per_exit)
     if unknown:
@@ -241,18 +261,27 @@ def load(path: Path = ENERGY_FILE) -> Model:
         raise ValueError(f"{path}: malformed energy model ({error!r})") from error
 
 
+def split_counts(exits: dict | None) -> tuple[dict, dict, dict]:
+    """A run's plugin counts as (tests: {exit: n} or {instruction: {exit: n}}, the trace unit's steps,
+    the instructions per mnemonic)."""
+    tests = dict(exits or {})
+    return tests, tests.pop(STEPS, {}), tests.pop(INSTRUCTIONS, {})
+
+
 def run_energy(model: Model, by_class: dict, cycles: float, variant: str | None, graph=None,
-               exits: dict[str, int] | None = None, accelerator_um2: float = 0.0) -> Breakdown:
+               exits: dict | None = None, accelerator_um2: float = 0.0) -> Breakdown:
     """A whole run: its instructions, its tests (rti.s: graph and {exit: count}; Xrti 2:
-    {instruction: {exit: count}}), and the leakage of the core plus accelerator_um2 over its cycles."""
-    total = model.core_energy(by_class, variant)
-    if exits and STEPS in exits:  # the trace unit's walk steps
-        data, unit = model.trace_step_energy(exits[STEPS])
+    {instruction: {exit: count}}), the trace unit's steps, and the leakage of the core plus
+    accelerator_um2 over its cycles. exits: the plugin's counts (xrti/energy/frame.py plugin_counts)."""
+    tests, steps, instructions = split_counts(exits)
+    total = model.core_energy(by_mnemonic(by_class, instructions) if instructions else by_class, variant)
+    if steps:
+        data, unit = model.trace_step_energy(steps)
         total.data += data
         total.accelerator += unit
-    if exits and any(isinstance(v, dict) for v in exits.values()):  # per instruction: Xrti 2's statistics
-        total.accelerator += model.tests_energy(variant, exits)
-    elif graph is not None and exits:
-        total.accelerator += model.accelerator_energy(graph, exits)
+    if tests and any(isinstance(v, dict) for v in tests.values()):  # per instruction: Xrti 2's statistics
+        total.accelerator += model.tests_energy(variant, tests)
+    elif graph is not None and tests:
+        total.accelerator += model.accelerator_energy(graph, tests)
     total.static = model.static_pj(model.core_um2 + accelerator_um2, cycles)
     return total
