@@ -38,6 +38,16 @@ def test_obj_polygons_and_objects(tmp_path):
                                    sorted([(0, 0, 2), (1, 0, 2), (0, 1, 2)])])
 
 
+def test_obj_negative_indices_count_back_from_the_face_in_every_object(tmp_path):
+    """Two objects, each with relative indices (with texture and normal indices too), and a vertex
+    after the last face: each face is the three vertices just before it, as the OBJ format says."""
+    text = ("o first\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf -3/-1/-1 -2/-1/-1 -1/-1/-1\n"
+            "o second\nv 0 0 5\nv 2 0 5\nv 0 2 5\nvn 0 0 1\nf -3//-1 -2//-2 -1//-1\nv 9 9 9\n")
+    m = mesh.load(write(tmp_path / "objects.obj", text))
+    assert triangles(m) == sorted([sorted([(0, 0, 0), (1, 0, 0), (0, 1, 0)]), sorted([(0, 0, 5), (2, 0, 5), (0, 2, 5)])])
+    assert mesh.absolute_obj_indices(b"v 0 0 0\nf 1 2 3\n") == b"v 0 0 0\nf 1 2 3\n"  # nothing relative: as it was
+
+
 def binary_ply(order: str) -> bytes:
     header = (f"ply\nformat binary_{'little' if order == '<' else 'big'}_endian 1.0\nelement vertex 3\n"
               "property float x\nproperty float y\nproperty float z\nelement face 1\n"

@@ -2,8 +2,8 @@
 npm packages' JS/JSON modules), the benchmark scenes and the generated Cornell box.
 
 A mesh is (vertices float64 (n, 3), faces int64 (m, 3)); polygons are split into fans.
-trimesh reads OBJ's negative (relative) indices from the file's last vertex, so they are right only
-where no vertex follows the face (a single object, or the last one).
+OBJ's negative (relative) indices are made absolute before trimesh parses the file: trimesh counts
+them from the file's last vertex, which is wrong in every object of a multi-object file but the last.
 Anything the ray tracer could not use (no triangles, an index out of range, a NaN) raises MeshError.
 """
 from __future__ import annotations
@@ -77,6 +77,31 @@ def _read_text(path: Path) -> str:
 
 
 TRIMESH_FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+_OBJ_NEGATIVE_INDEX = re.compile(rb"^f[ \t][^\n]*-[0-9]", re.MULTILINE)
+_OBJ_KINDS = (b"v", b"vt", b"vn")  # the index lists of a face corner v/vt/vn
+
+
+def absolute_obj_indices(data: bytes) -> bytes:
+    """OBJ text with every negative face index made absolute: -1 is the last v (vt, vn) line before the
+    face, as the format defines it. Text without a negative face index comes back as it is."""
+    if not _OBJ_NEGATIVE_INDEX.search(data):
+        return data
+    counts = dict.fromkeys(_OBJ_KINDS, 0)
+    lines = data.split(b"\n")
+    for i, line in enumerate(lines):
+        words = line.split()
+        if words and words[0] in counts:
+            counts[words[0]] += 1
+        elif words and words[0] == b"f":
+            corners = []
+            for corner in words[1:]:
+                parts = corner.split(b"/")
+                for k, (kind, part) in enumerate(zip(_OBJ_KINDS, parts)):
+                    if part.startswith(b"-"):
+                        parts[k] = b"%d" % (counts[kind] + 1 + int(part))
+                corners.append(b"/".join(parts))
+            lines[i] = b" ".join([b"f", *corners])
+    return b"\n".join(lines)
 
 
 def load_trimesh(path: Path, fmt: str) -> Mesh:
@@ -86,7 +111,10 @@ def load_trimesh(path: Path, fmt: str) -> Mesh:
 
     try:
         if path.suffix == ".gz" or fmt != ".gltf":  # a .gltf's buffers are files beside it: load by path
-            scene = trimesh.load_scene(io.BytesIO(_read_bytes(path)), file_type=fmt[1:], process=False)
+            data = _read_bytes(path)
+            if fmt == ".obj":
+                data = absolute_obj_indices(data)
+            scene = trimesh.load_scene(io.BytesIO(data), file_type=fmt[1:], process=False)
         else:
             scene = trimesh.load_scene(str(path), file_type=fmt[1:], process=False)
     except MeshError:
@@ -140,7 +168,7 @@ NPM_LOADERS = {".js": load_js, ".json": load_js}  # the npm packages' modules, w
 FORMATS = (*TRIMESH_FORMATS, *NPM_LOADERS)
 PARSED = CACHE / "parsed"  # large meshes as parsed, so that a second run skips the text parsing
 PARSED_FROM_BYTES = 1 << 20
-PARSED_VERSION = 1  # bump when a loader's output changes
+PARSED_VERSION = 2  # bump when a loader's output changes (2: OBJ negative indices)
 
 
 def _parse(path: Path, suffix: str) -> Mesh:
