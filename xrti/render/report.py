@@ -161,8 +161,11 @@ What Xrti 1.0 (rti, rtimt, rtiwt, rtirtl) touches: the leaf test only (rtild.s, 
 primary rays; the hit flag alone for shadow rays). Xrti 2 (rtibvh) also takes the box tests: rtray.s
 once per ray, rtnode.s per BVH2 node, rttri.s/rtany.s per triangle (its rti.s column counts all of
 them); the traversal loop stays on the core. rtitri, an ablation step, is sw_best's traversal with
-Xrti 2's rtray.s and triangle tests only. Neither touches ray generation, shading, or the scene
-load and image write (outside the counted frame). f = the leaf test's share of the
+Xrti 2's rtray.s and triangle tests only. rtitrace (the trace family) takes the traversal loop too:
+rtray.s, then one rttrace.s/rtocc.s walks the whole tree in the unit (its leaf tests run inside it,
+so its leaf cycles are 0 and it has no Amdahl prediction; its rti.s column counts the walks and
+Xrti 2's instructions). None touches ray generation, shading, or the scene load and image write
+(outside the counted frame). f = the leaf test's share of the
 frame's cycles; "Amdahl" = 1/((1-f) + f/S) with f of the best software leaf test and S its per-test
 leaf cycles over the variant's; "measured" = the baseline's frame cycles over the variant's. rtirtl
 has no readback: after its hit flag, t and the barycentrics come from software (Moller-Trumbore
