@@ -2,8 +2,8 @@
 """Scene preparation and sweep speed, in one run: the numbers behind issue 14's goals.
 
 1. BVH build (prep/bvh_build.c) against triangle count: the dragon at res4, res3, res2 and full.
-2. The fp64 reference render (prep/reference.c): pixels per second on the full dragon (its own BVH
-   build included, as `rti render` runs it).
+2. The fp64 reference render (prep/reference.c): pixels per second on the full dragon (through the
+   scene image's BVH, as `rti render` runs it).
 3. `rti render dragon-full --size 128` with 2 variants: the whole command's wall time, then the same
    steps one by one (mesh load, scene image, reference, each variant's frame job).
 4. The same sweep of frames on 1 and on 2 local workers (--jobs): wall times and their ratio.
@@ -92,7 +92,7 @@ def render_parts(size: int, variants: list[str], cycle_model: str, repeat: int) 
              f"| mesh load ({len(scene.triangles):,} triangles, from the parse cache) | {load} |",
              f"| scene image: mesh load + BVH + normals + camera (goal {PREP_GOAL_S:.0f} s: "
              f"{'met' if prepared.wall < PREP_GOAL_S else 'MISSED'}) | {prepared} |",
-             f"| fp64 reference render, its BVH included ({size * size / reference.wall:,.0f} pixels/s) | {reference} |"]
+             f"| fp64 reference render, through the scene's BVH ({size * size / reference.wall:,.0f} pixels/s) | {reference} |"]
     image = scene.to_bytes()
     for variant in variants:
         job = render_cli.VariantJob("dragon-full", image, scene.size, variant, cycle_model, True, "rv32", True)

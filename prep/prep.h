@@ -33,14 +33,18 @@ typedef struct {
     uint32_t width, height;
 } prep_view;
 
+enum { PREP_NO_MEMORY = -1, PREP_BAD_BVH = -2 };
+
 /* Renders rows first_row .. last_row - 1 of the frame in float64: every ray against the triangles
- * (9 floats each), Moller-Trumbore without tolerances, the ray tracer's shading with the vertex
- * normals (9 floats per triangle) and albedos (3 floats). Writes 3 bytes per pixel to rgb and the
- * primary hit's triangle index (-1: a miss) to hit, both for those rows only. Returns 0, or -1 if
- * memory ran out. */
-int prep_reference_render(const prep_view *view, const float *triangles, const float *normals,
-                          const float *albedo, size_t m, uint32_t first_row, uint32_t last_row,
-                          uint8_t *rgb, int64_t *hit);
+ * (9 floats each) through their BVH (node_count nodes as prep_bvh_build makes them, leaves indexing
+ * the triangles directly: the scene image's nodes and triangles), Moller-Trumbore without
+ * tolerances, the ray tracer's shading with the vertex normals (9 floats per triangle) and albedos
+ * (3 floats). Writes 3 bytes per pixel to rgb and the primary hit's triangle index (-1: a miss) to
+ * hit, both for those rows only. Returns 0, PREP_NO_MEMORY, or PREP_BAD_BVH if the nodes are not
+ * such a tree. */
+int prep_reference_render(const prep_view *view, const prep_node *nodes, size_t node_count, const float *triangles,
+                          const float *normals, const float *albedo, size_t m, uint32_t first_row,
+                          uint32_t last_row, uint8_t *rgb, int64_t *hit);
 
 #ifdef __cplusplus
 }

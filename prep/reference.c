@@ -1,8 +1,9 @@
 /* The double-precision reference render (prep.h): the ray tracer's camera and shading
  * (examples/raytracer/raytracer.c), every ray against the fp32 triangles taken exactly into double,
- * Moller-Trumbore with no tolerance. The BVH only skips triangles that a ray misses for sure, so it
- * changes speed, not results: its fp32 boxes hold the triangles exactly and are padded by 1e-9 of
- * the scene's extent, far beyond the rounding of the double slab test. A closest-hit tie goes to the
+ * Moller-Trumbore with no tolerance, through the scene's own BVH (the one the ray tracer walks). The
+ * BVH only skips triangles that a ray misses for sure, so it changes speed, not results: its fp32
+ * boxes hold the triangles exactly and are padded by 1e-9 of the scene's extent, far beyond the
+ * rounding of the double slab test. A closest-hit tie goes to the
  * lower triangle index, whatever order the traversal meets the triangles in.
  */
 #include "prep.h"
@@ -25,7 +26,6 @@ static vec v_of_float(const float *p) { return (vec){p[0], p[1], p[2]}; }
 typedef struct {
     const float *triangles;
     const prep_node *nodes;
-    const int64_t *order;
     double pad;
     uint32_t *stack; /* depth + 1 entries: the most a depth-first walk holds */
     double *enter;   /* the entry t of each stacked node's box */
@@ -89,7 +89,7 @@ static int64_t trace(const accel *a, vec o, vec d, int any_hit, double *t_out) {
             continue;
         }
         for (uint32_t i = n->first; i < n->first + n->count; i++) {
-            int64_t tri = a->order[i];
+            int64_t tri = i;
             double t = intersect(o, d, a->triangles + 9 * tri);
             if (t < best_t || (t == best_t && t < INFINITY && tri < best)) {
                 best_t = t;
@@ -132,25 +132,44 @@ static void shade(const accel *a, const prep_view *view, const float *normals, c
     for (int k = 0; k < 3; k++) rgb[k] = to_byte(albedo[3 * i + k] * light);
 }
 
-int prep_reference_render(const prep_view *view, const float *triangles, const float *normals,
-                          const float *albedo, size_t m, uint32_t first_row, uint32_t last_row,
-                          uint8_t *rgb, int64_t *hit) {
-    prep_node *nodes = malloc((2 * m - 1) * sizeof *nodes);
-    int64_t *order = malloc(m * sizeof *order);
+/* The depth of n nodes laid out as prep_bvh_build lays them out (each inner node's children after it,
+ * every node some node's child, leaves within the m triangles): PREP_BAD_BVH if they are not. */
+static int bvh_depth(const prep_node *nodes, size_t n, size_t m) {
+    uint32_t *level = calloc(n, sizeof *level);
+    if (!level) return PREP_NO_MEMORY;
     int depth = 0;
-    uint32_t *stack = NULL;
-    double *enter = NULL;
-    if (nodes && order && prep_bvh_build(triangles, m, nodes, order, &depth) > 0) {
-        stack = malloc(((size_t)depth + 1) * sizeof *stack);
-        enter = malloc(((size_t)depth + 1) * sizeof *enter);
+    level[0] = 1;
+    for (size_t i = 0; i < n && depth >= 0; i++) {
+        const prep_node *node = &nodes[i];
+        if (level[i] == 0)
+            depth = PREP_BAD_BVH;
+        else if (node->count == 0 && (node->first <= i || node->first >= n - 1))
+            depth = PREP_BAD_BVH;
+        else if (node->count == 0)
+            level[node->first] = level[node->first + 1] = level[i] + 1;
+        else if (node->first > m || node->count > m - node->first)
+            depth = PREP_BAD_BVH;
+        else if ((int)level[i] > depth)
+            depth = (int)level[i];
     }
+    free(level);
+    return depth;
+}
+
+int prep_reference_render(const prep_view *view, const prep_node *nodes, size_t node_count, const float *triangles,
+                          const float *normals, const float *albedo, size_t m, uint32_t first_row,
+                          uint32_t last_row, uint8_t *rgb, int64_t *hit) {
+    int depth = node_count ? bvh_depth(nodes, node_count, m) : PREP_BAD_BVH;
+    if (depth < 0) return depth;
+    uint32_t *stack = malloc(((size_t)depth + 1) * sizeof *stack);
+    double *enter = malloc(((size_t)depth + 1) * sizeof *enter);
     if (!stack || !enter) {
-        free(nodes), free(order), free(stack), free(enter);
-        return -1;
+        free(stack), free(enter);
+        return PREP_NO_MEMORY;
     }
     double extent = 0;
     for (int k = 0; k < 3; k++) extent = fmax(extent, (double)nodes[0].hi[k] - nodes[0].lo[k]);
-    accel a = {triangles, nodes, order, 1e-9 * extent, stack, enter};
+    accel a = {triangles, nodes, 1e-9 * extent, stack, enter};
     vec eye = v_of(view->eye), corner = v_of(view->corner), du = v_of(view->du), dv = v_of(view->dv);
     for (uint32_t y = first_row; y < last_row; y++)
         for (uint32_t x = 0; x < view->width; x++) {
@@ -165,6 +184,6 @@ int prep_reference_render(const prep_view *view, const float *triangles, const f
             else
                 for (int k = 0; k < 3; k++) rgb[3 * pixel + k] = to_byte(view->background[k]);
         }
-    free(nodes), free(order), free(stack), free(enter);
+    free(stack), free(enter);
     return 0;
 }

@@ -127,3 +127,22 @@ def test_reference_rows_are_slices_of_the_frame():
     assert np.array_equal(np.concatenate([top[1], bottom[1]]), hit)
     with pytest.raises(ValueError, match="rows"):
         reference_render(scene, (5, 21))
+
+
+def test_reference_render_walks_the_scenes_bvh_and_rejects_a_broken_one():
+    """The BVH only skips triangles a ray misses: a tree that is one leaf of every triangle renders the
+    same image. Nodes that are not such a tree (a child before its parent, a leaf past the triangles)
+    are a clear error, not a wild read."""
+    from dataclasses import replace
+
+    scene = build_scene("cornell", 12, 12)
+    rgb, hit = reference_render(scene)
+    one_leaf = np.zeros(1, scene.nodes.dtype)
+    one_leaf[0] = (scene.nodes[0]["lo"], scene.nodes[0]["hi"], 0, len(scene.triangles))
+    flat_rgb, flat_hit = reference_render(replace(scene, nodes=one_leaf))
+    assert np.array_equal(flat_rgb, rgb) and np.array_equal(flat_hit, hit) and len(scene.nodes) > 1
+    for broken in ({"first": 0, "count": 0}, {"first": 0, "count": len(scene.triangles) + 1}):
+        nodes = one_leaf.copy()
+        nodes[0]["first"], nodes[0]["count"] = broken["first"], broken["count"]
+        with pytest.raises(ValueError, match="not a tree"):
+            reference_render(replace(scene, nodes=nodes))

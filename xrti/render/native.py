@@ -10,6 +10,7 @@ from xrti.paths import BUILD
 
 PREP_LIB = BUILD / "host" / "librtiprep.so"
 NODE = np.dtype([("lo", "<f4", 3), ("hi", "<f4", 3), ("first", "<u4"), ("count", "<u4")])  # prep.h prep_node
+NO_MEMORY, BAD_BVH = -1, -2  # prep.h PREP_*
 
 
 class View(ctypes.Structure):
@@ -28,8 +29,8 @@ def lib() -> ctypes.CDLL:
     prep.prep_bvh_build.restype = ctypes.c_long
     prep.prep_bvh_build.argtypes = [pointer, ctypes.c_size_t, pointer, pointer, ctypes.POINTER(ctypes.c_int)]
     prep.prep_reference_render.restype = ctypes.c_int
-    prep.prep_reference_render.argtypes = [ctypes.POINTER(View), pointer, pointer, pointer, ctypes.c_size_t,
-                                           ctypes.c_uint32, ctypes.c_uint32, pointer, pointer]
+    prep.prep_reference_render.argtypes = [ctypes.POINTER(View), pointer, ctypes.c_size_t, pointer, pointer, pointer,
+                                           ctypes.c_size_t, ctypes.c_uint32, ctypes.c_uint32, pointer, pointer]
     return prep
 
 
