@@ -27,7 +27,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from xrti.dse import frames, schedule, xrti2, xrti2_sweep, xrtitrace  # noqa: E402
+from xrti.dse import frames, schedule, sweep, xrti2, xrti2_sweep, xrtitrace  # noqa: E402
 from xrti.energy import model as energy_model  # noqa: E402
 from xrti.parallel import jobs as parallel  # noqa: E402
 from xrti.render.frame import VARIANTS, read_frame, render_frame  # noqa: E402
@@ -61,10 +61,16 @@ def walk_counts(stats: dict) -> dict:
             "unit_extra": sum(h.get("cycles", {}).get("total", 0) for h in (bvh, trace)) - instructions}
 
 
-def scene_rows(name: str, size: int, ports: list[int], builds, catalogue, workers: int, scheduler, quiet: bool):
+def scene_rows(name: str, size: int, ports: list[int], builds, extra: list[str], catalogue, workers: int, scheduler,
+               quiet: bool):
     scene = build_scene(name, size, size)
     image = scene.to_bytes()
     points = [(build, label, design(dv, p, catalogue)) for build, dv, label in builds for p in ports]
+    for text in extra:  # more designs of a build's unit: (build, design id)
+        chosen = sweep.parse_design(text, catalogue)
+        build, _, label = next(b for b in builds if b[1] == chosen.variant and b[0] != "rtitri")
+        units = "·".join(u.label for u in chosen.config if u.kind in ("FMA", "DIV", "CMP"))
+        points.append((build, f"{label}, {units}", xrti2_sweep.Design(chosen.variant, chosen.config)))
     jobs = [frames.FrameJob("sw_best", frames.SOFTWARE, image, None)]
     jobs += [frames.FrameJob(f"{build} {d.id}", build, image, xrti2_sweep.table_text(d, catalogue)) for build, _, d in points]
     results = parallel.run(frames.run_timed_frame, jobs, workers=workers, scheduler=scheduler,
@@ -131,6 +137,9 @@ def main(argv=None) -> int:
     parser.add_argument("--scenes", nargs="+", default=["bunny", "teapot", "dragon"])
     parser.add_argument("--size", type=int, default=128, help="image width and height")
     parser.add_argument("--ports", type=int, nargs="+", default=[1, 2, 4], help="32-bit memory ports to sweep")
+    parser.add_argument("--designs", nargs="*", default=[], metavar="ID",
+                        help="more designs to run (rtibvh:... runs the rtibvh build, rtitrace:... the rtitrace build), "
+                             "e.g. the fastest of `rti dse --family xrti2`")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     parallel.add_arguments(parser)
     args = parser.parse_args(argv)
@@ -138,7 +147,8 @@ def main(argv=None) -> int:
     builds = [b for b in BUILDS if b[0] in VARIANTS]
     rows = []
     for name in args.scenes:
-        rows += scene_rows(name, args.size, args.ports, builds, catalogue, args.jobs, args.scheduler, args.quiet)
+        rows += scene_rows(name, args.size, args.ports, builds, args.designs, catalogue, args.jobs, args.scheduler,
+                           args.quiet)
     print(markdown(rows, args.size))
     return 0
 

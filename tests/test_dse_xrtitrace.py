@@ -32,11 +32,11 @@ def _table(ports: int, **counts) -> dict[str, int]:
 @pytest.mark.parametrize("ports", [1, 2, 4])
 def test_a_node_step_is_its_box_words_then_one_slab_chain(ports):
     """With arithmetic to spare: the last box word arrives after ceil(12 / ports) cycles, then the
-    plane distance (sub 1, mul 1), the slab's last min/max (1), the box verdict (1) and the near-first
-    compare (1) decide the next request. The 4 ref/count words load meanwhile, but never less than
-    16 / ports cycles go by."""
+    plane distance (sub 1, mul 1), the slab's last min/max (1), and the box verdicts beside the
+    near-first compare (1) decide the next request. The 4 ref/count words load meanwhile, but never
+    less than 16 / ports cycles go by."""
     node = _table(ports, **MANY)["node"]
-    assert node == math.ceil(12 / ports) + 5
+    assert node == math.ceil(12 / ports) + 4
     assert node >= 16 / ports
 
 

@@ -480,6 +480,9 @@ def parse_args(argv, catalogue):
     parser.add_argument("--frames", metavar="SCENE",
                         help="also render SCENE in Spike under the front's designs (xrti/dse/frames.py): frames.md/csv")
     parser.add_argument("--frame-size", type=int, default=32, help="image width and height of --frames")
+    parser.add_argument("--div-latencies", type=_counts, default=None,
+                        help=f"--family xrti2: iterative divider grades to sweep, by latency "
+                             f"(default {sweep['xrti2']['DIV_latency']}; spec/units.toml [units.DIV])")
     parser.add_argument("--xrti2-variants", nargs="+", choices=xrti2_sweep.VARIANTS, default=list(xrti2_sweep.VARIANTS),
                         help="--family xrti2: the designs of the unit to sweep")
     parser.add_argument("--frame-designs", type=int, default=6,
@@ -500,7 +503,8 @@ def xrti2_main(args, catalogue) -> int:
         print("rti dse: --family xrti2 needs --frames SCENE", file=sys.stderr)
         return 2
     counts = {kind: getattr(args, f"{kind.lower()}_counts") for kind in xrti2.KINDS}
-    points = xrti2_sweep.designs(catalogue, args.xrti2_variants, counts)
+    points = xrti2_sweep.designs(catalogue, args.xrti2_variants, counts,
+                                 args.div_latencies or catalogue.sweep["xrti2"]["DIV_latency"])
     try:
         software, rows = xrti2_sweep.measure(args.frames, args.frame_size, points, catalogue, args.jobs,
                                              args.scheduler, args.quiet)

@@ -123,7 +123,7 @@ def ray() -> Dataflow:
 def node() -> Dataflow:
     g = Dataflow(VARIANT, "rtnode.s")
     words = _loads(g, [f"n{i}" for i in range(12)], "node")
-    hits, entries = [], []
+    hits, entries, nears = [], [], []
     for k in range(2):
         lo, hi = words[6 * k:6 * k + 3], words[6 * k + 3:6 * k + 6]
         near, far, ordered = "#zero", "s.t_max", []
@@ -140,7 +140,10 @@ def node() -> Dataflow:
             far = g.add(f"c{k}.far.{c}", "CMP", "lower_to", far, upper)
         hits.append(g.add(f"c{k}.hit", "CMP", "box_hit", "s.valid", *ordered, near, far))
         entries.append(g.add(f"c{k}.entry", "SIMPLE", "select", hits[k], near, "#inf"))
-    less = g.add("order", "CMP", "less", entries[1], entries[0])
+        nears.append(near)
+    # the core compares the entries (+inf for a miss), but rd's order bit counts only when both children
+    # are hit, and then the entries are the nears: comparing the nears gives the same bit, beside the verdicts
+    less = g.add("order", "CMP", "less", nears[1], nears[0])
     rd = g.add("rd", "SIMPLE", "node_rd", *hits, less)
     near_is_1 = g.add("near_is_1", "SIMPLE", "near_is_1", rd)
     g.outputs = {"rd": rd, "near_entry": g.add("near_entry", "SIMPLE", "select", near_is_1, entries[1], entries[0]),

@@ -62,12 +62,14 @@ def table_design(variant: str, table_file: Path | None = None) -> Design:
     return Design(design.variant, design.config)
 
 
-def designs(catalogue: schedule.Catalogue, variants, counts: dict[str, list[int]]) -> list[Design]:
-    """Every variant x unit counts (Xrti 2's default grades: 1-cycle FMA, 12-cycle divider, 1-cycle
-    compare, 1-cycle 32-bit ports)."""
+def designs(catalogue: schedule.Catalogue, variants, counts: dict[str, list[int]],
+            div_latencies=(xrti2.DEFAULT_COUNTS["DIV"][1],)) -> list[Design]:
+    """Every variant x unit counts x divider grade (by latency; the other classes at Xrti 2's default
+    grades: 1-cycle FMA and compare, as RI5CY's FPU, and 1-cycle 32-bit ports)."""
     out = []
-    for combo in itertools.product(*(counts[k] for k in KINDS)):
-        units = xrti2.config(catalogue, {k: (n, *xrti2.DEFAULT_COUNTS[k][1:]) for k, n in zip(KINDS, combo)})
+    for *combo, div_latency in itertools.product(*(counts[k] for k in KINDS), div_latencies):
+        grades = {k: xrti2.DEFAULT_COUNTS[k][1:] for k in KINDS} | {"DIV": (div_latency, False)}
+        units = xrti2.config(catalogue, {k: (n, *grades[k]) for k, n in zip(KINDS, combo)})
         out += [Design(v, units) for v in variants]
     return out
 
