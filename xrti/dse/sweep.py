@@ -11,7 +11,10 @@ variant's false-miss / false-hit rates and mesh cracks from the accuracy suite (
 the schedule never changes a result bit, so error is a property of the variant).
 
 Writes designs.csv, dse.md and pareto.png to --out. `--emit-cycles FILE --design ID` instead writes
-a spec/cycles.csv-format table with that design's rti_exit rows, for the plugin's $RTI_CYCLES.
+a spec/cycles.csv-format table with that design's rti_exit rows, for the plugin's $RTI_CYCLES (for an
+Xrti 2 design, rtibvh:... or rtitrace:..., its rtibvh rows and the trace unit's rtitrace_step rows).
+`--family xrti2 --frames SCENE` sweeps Xrti 2's unit instead: ports, unit counts and divider grades,
+each design's frame on the in-Spike RI5CY model (xrti/dse/xrti2_sweep.py).
 """
 from __future__ import annotations
 
