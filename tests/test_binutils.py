@@ -1,4 +1,5 @@
-"""GNU binutils 2.40 with the Xrti patch series (binutils-patch/): Xrti 1.0 (xrti) and Xrti 2 (xrtibvh).
+"""GNU binutils 2.40 with the Xrti patch series (binutils-patch/): Xrti 1.0 (xrti), Xrti 2 (xrtibvh) and the
+trace family (xrtitrace).
 
 Expected words, operand forms and selector ranges come from xrti.isa.spec, never from the tools
 under test. The tools are built (or reused from the cache) by binutils-patch/build.sh.
@@ -21,13 +22,21 @@ pytestmark = pytest.mark.needs()  # the tools come from build.sh, not from make
 PATCH_DIR = ROOT / "binutils-patch"
 BUILD_SH = PATCH_DIR / "build.sh"
 STOCK_AS = Path("/usr/bin/riscv64-unknown-elf-as")
-FAMILIES = ("xrti", "xrtibvh")  # the families the patch series covers (not yet xrtitrace)
+FAMILIES = spec.extensions()
 PROGRAMS = Path(__file__).parent / "programs"
+
+
+def with_required(extension: str) -> list[str]:
+    """The family's ISA token after those of the families it requires (spec/xrti.toml `requires`:
+    xrtitrace needs xrtibvh); base extensions such as F are the -march's own."""
+    requires = [] if extension == FAMILIES[0] else spec.family(extension).get("requires", [])
+    return [*(r for r in requires if r in FAMILIES), extension]
 
 
 def arches(extension: str) -> list[str]:
     """The -march strings that enable one family, on rv64 and rv32 (F is required)."""
-    return [f"rv64gc_{extension}", f"rv32imfc_{extension}"]
+    tokens = "_".join(with_required(extension))
+    return [f"rv64gc_{tokens}", f"rv32imfc_{tokens}"]
 
 
 # "   8:	0010257b          	rtiget.s	fa0,1"
@@ -129,8 +138,9 @@ def test_golden_words(tmp_path, gas, objdump):
 @pytest.mark.slow
 @pytest.mark.parametrize("extension", FAMILIES)
 def test_reserved_words_not_decoded(tmp_path, gas, objdump, extension):
-    """Words under the Xrti opcode that the spec reserves print as .4byte."""
-    words = reserved_neighbours(extension)
+    """Words under the Xrti opcode that the spec reserves print as .4byte (those of a required family,
+    enabled too, are its instructions)."""
+    words = [w for w in reserved_neighbours(extension) if all(decode(w, e) is None for e in with_required(extension))]
     source = "".join(f"\t.insn 0x{w:08x}\n" for w in words)
     result, obj = assemble(tmp_path, gas, arches(extension)[0], source)
     assert result.returncode == 0, result.stderr
@@ -192,6 +202,9 @@ def test_fail_forms(tmp_path, gas, extension, arch):
     ("xrtibvh", "rv64i_xrtibvh", "f"),
     ("xrtibvh", "rv32imac_xrtibvh", "f"),
     ("xrtibvh", "rv32i", "xrtibvh' and `f"),
+    ("xrtitrace", "rv64gc_xrtibvh", "xrtitrace"),  # xrtibvh is required, not implied
+    ("xrtitrace", "rv64gc_xrtitrace", "xrtibvh"),
+    ("xrtitrace", "rv32imfc_xrti", "xrtitrace' and `xrtibvh"),
 ])
 def test_extension_required(tmp_path, gas, extension, arch, missing):
     lines = [source_line(ins, typical_fields(ins)) for ins in spec.instructions(extension).values()]
@@ -212,7 +225,8 @@ def test_gas_testsuite_no_new_failures(prefix):
     passes = [int(n) for n in re.findall(r"^# of expected passes\s+(\d+)$", result.stdout, re.M)]
     assert len(passes) == 2, result.stdout
     tests = sorted((prefix.parent / "src/gas/testsuite/gas/riscv").glob("x-rti*.d"))
-    assert {t.stem for t in tests} >= {"x-rti", "x-rtibvh", "x-rtibvh-32", "x-rtibvh-fail"}
+    assert {t.stem for t in tests} >= {"x-rti", "x-rtibvh", "x-rtibvh-32", "x-rtibvh-fail", "x-rtitrace",
+                                       "x-rtitrace-32", "x-rtitrace-fail", "x-rtitrace-nobvh"}
     assert passes[1] == passes[0] + len(tests), "the x-rti* tests did not all run and pass"
     gas_sum = (prefix.parent / "gas.sum").read_text()
     for t in tests:
@@ -228,7 +242,8 @@ def dump_test(number: str, name: str) -> str:
 
 
 @pytest.mark.parametrize("number, name, extension", [
-    ("0002", "x-rti.d", "xrti"), ("0004", "x-rtibvh.d", "xrtibvh"), ("0004", "x-rtibvh-32.d", "xrtibvh")])
+    ("0002", "x-rti.d", "xrti"), ("0004", "x-rtibvh.d", "xrtibvh"), ("0004", "x-rtibvh-32.d", "xrtibvh"),
+    ("0006", "x-rtitrace.d", "xrtitrace"), ("0006", "x-rtitrace-32.d", "xrtitrace")])
 def test_gas_testsuite_words_match_spec(number, name, extension):
     """Every literal word in the dump test is the spec's encoding of the operands shown, or a
     word the spec reserves (shown as .4byte); every instruction of the family appears."""
@@ -260,7 +275,7 @@ def opcode_table_args(operand: dict) -> str:
     return OPERAND_LETTERS[operand["kind"], operand["field"]]
 
 
-@pytest.mark.parametrize("extension, number", [("xrti", "0001"), ("xrtibvh", "0003")])
+@pytest.mark.parametrize("extension, number", [("xrti", "0001"), ("xrtibvh", "0003"), ("xrtitrace", "0005")])
 def test_patch_constants_match_spec(extension, number):
     """MATCH_/MASK_ in riscv-opc.h and each opcode-table entry (its class, operand string and
     match function) in riscv-opc.c are the spec's."""
@@ -301,8 +316,9 @@ def test_stock_insn_disassembles_with_patched_objdump(tmp_path, objdump, extensi
     """.insn lines from the stock gas 2.40 disassemble as mnemonics once the object records the
     family, in Tag_RISCV_arch (-march) or in the $x mapping symbol (.option arch); objdump 2.40
     has no option to enable it."""
-    arch, prologue = {"march": (f"rv64gc_{extension}1p0", ""),
-                      "option-arch": ("rv64gc", f"\t.option arch, +{extension}1p0\n")}[how]
+    tokens = with_required(extension)
+    arch, prologue = {"march": ("_".join(["rv64gc", *(f"{t}1p0" for t in tokens)]), ""),
+                      "option-arch": ("rv64gc", "".join(f"\t.option arch, +{t}1p0\n" for t in tokens))}[how]
     chosen = [c for c in cases(extension) if all(v in (0, 1, 2, 10, 31) for v in c[1].values())]
     body = "".join(f"\t{insn_line(ins, f)}\n" for ins, f in chosen)
     expected = [(ins.encode(**f), text(ins, f)) for ins, f in chosen]
@@ -331,14 +347,16 @@ def selector_forms(extension: str) -> set:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("extension, program", [("xrti", "all_intrinsics"), ("xrtibvh", "all_intrinsics2")])
+@pytest.mark.parametrize("extension, program", [("xrti", "all_intrinsics"), ("xrtibvh", "all_intrinsics2"),
+                                                ("xrtitrace", "all_intrinsics_trace")])
 @pytest.mark.parametrize("xlen", ["rv32", "rv64"])
 def test_header_code_disassembles(tmp_path, prefix, objdump, extension, program, xlen):
     """A program using every intrinsic of a header, through stock GCC and gas (.insn form),
     disassembles as mnemonics and gives the same words as its mnemonic form
     (XRTI_ASM_MNEMONICS) through the patched gas. -march=..._<token>1p0 records the family."""
     march, mabi = {"rv32": ("rv32imfc", "ilp32f"), "rv64": ("rv64gc", "lp64d")}[xlen]
-    cc = ["riscv64-unknown-elf-gcc", "-O2", "-ffreestanding", f"-mabi={mabi}", f"-march={march}_{extension}1p0",
+    cc = ["riscv64-unknown-elf-gcc", "-O2", "-ffreestanding", f"-mabi={mabi}",
+          "-march=" + "_".join([march, *(f"{t}1p0" for t in with_required(extension))]),
           f"-I{ROOT / 'intrinsics'}", "-c", PROGRAMS / f"{program}.c"]
     insn_obj, mnem_obj = tmp_path / "insn.o", tmp_path / "mnem.o"
     for flags in (["-o", insn_obj],
@@ -400,15 +418,17 @@ def test_xrti2_program_built_with_mnemonics_runs_the_same(tmp_path, prefix, objd
 @pytest.mark.slow
 @pytest.mark.needs("plugin")
 @pytest.mark.parametrize("xlen", ["rv32", "rv64"])
-def test_ray_tracer_xrti2_built_with_mnemonics_renders_the_same(tmp_path, prefix, objdump, xlen):
-    """The ray tracer's Xrti 2 frame variant built with mnemonics (make XRTI_BINUTILS=...) has the
-    .insn build's words, shows them as mnemonics, and renders the same image and counters in Spike."""
+@pytest.mark.parametrize("variant", ["rtibvh", "rtitrace"])
+def test_ray_tracer_xrti2_built_with_mnemonics_renders_the_same(tmp_path, prefix, objdump, xlen, variant):
+    """The ray tracer's Xrti 2 and trace frame variants built with mnemonics (make XRTI_BINUTILS=...)
+    have the .insn build's words, show them as mnemonics, and render the same image and counters in
+    Spike."""
     from xrti.render import frame
     from xrti.render.images import same_bits
     from xrti.render.scene import build_scene
     from xrti.sim import spike
 
-    variant, size = "rtibvh", 16
+    size = 16
     elfs = {}
     for name, options in (("insn", []), ("mnemonics", [f"XRTI_BINUTILS={prefix}"])):
         elfs[name] = tmp_path / name / xlen / f"raytracer-{frame.ELF_OF[variant]}.elf"
@@ -418,11 +438,11 @@ def test_ray_tracer_xrti2_built_with_mnemonics_renders_the_same(tmp_path, prefix
     assert [w for w, _ in rows] == [w for w, _ in disassemble(objdump, elfs["insn"])]
     shown = 0
     for word, text_shown in rows:
-        decoded = decode(word, "xrtibvh")
+        decoded = decode(word, "xrtibvh") or decode(word, "xrtitrace")
         if decoded:
             assert text_shown == text(*decoded)
-            shown += 1
-    assert shown, "no Xrti 2 instruction in the Xrti 2 frame variant"
+            shown += decoded[0].extension == ("xrtitrace" if variant == "rtitrace" else "xrtibvh")
+    assert shown, f"no instruction of its family in the {variant} frame variant"
 
     scene_path = tmp_path / "cornell.scene"
     scene_path.write_bytes(build_scene("cornell", size, size).to_bytes())
