@@ -13,6 +13,7 @@ The jobs run through xrti.parallel (--jobs, --scheduler); the table is the same 
 from __future__ import annotations
 
 import tempfile
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -35,14 +36,21 @@ class FrameJob:
     cycles_table: str | None  # a spec/cycles.csv-format table for RTI_CYCLES, or None: spec/cycles.csv
 
 
-def run_frame(job: FrameJob) -> dict:
-    """The frame's counters (plus its modelled cycles) under the job's cycle table."""
+@contextmanager
+def job_files(job: FrameJob):
+    """(scene, image, cycle table or None) paths of a job, in a directory removed afterwards."""
     with tempfile.TemporaryDirectory(prefix="xrti-dse-frame-") as tmp:
         scene, image, table = Path(tmp) / "scene", Path(tmp) / "image", None
         scene.write_bytes(job.scene_image)
         if job.cycles_table is not None:
             table = Path(tmp) / "cycles.csv"
             table.write_text(job.cycles_table)
+        yield scene, image, table
+
+
+def run_frame(job: FrameJob) -> dict:
+    """The frame's counters (plus its modelled cycles) under the job's cycle table."""
+    with job_files(job) as (scene, image, table):
         run = spike.run(elf(job.variant, xlen=XLEN), variant=ISA_OF[job.variant], xlen=XLEN, cycles_table=table,
                         args=(scene, image), timeout=3600)
     line = next((l for l in run.stdout.splitlines() if l.startswith("counters ")), None)
@@ -60,12 +68,7 @@ def run_timed_frame(job: FrameJob) -> dict:
     statistics of hart 0 ({extension: its statistics}), the program's counters and the image file's bytes."""
     from xrti.timing.ri5cy import timed_run
 
-    with tempfile.TemporaryDirectory(prefix="xrti-dse-timed-") as tmp:
-        scene, image, table = Path(tmp) / "scene", Path(tmp) / "image", None
-        scene.write_bytes(job.scene_image)
-        if job.cycles_table is not None:
-            table = Path(tmp) / "cycles.csv"
-            table.write_text(job.cycles_table)
+    with job_files(job) as (scene, image, table):
         run = timed_run(elf(job.variant, xlen=XLEN), variant=ISA_OF[job.variant], xlen=XLEN, window="render_row",
                         args=(scene, image), cycles_table=table, timeout=3600)
         line = next((l for l in run.stdout.splitlines() if l.startswith("counters ")), None)
