@@ -18,8 +18,21 @@ static void report(xrtitrace_step_fn step, void *observer, unsigned kind, unsign
     }
 }
 
-int xrtitrace_walk(xrti2_state *s, uint64_t nodes, uint64_t triangles, int any_hit, xrtitrace_read_fn read,
-                   void *memory, xrtitrace_step_fn step, void *observer, uint32_t *rd)
+/* Node ref of the array at nodes, in its format: the 16 words of a BVH2 node (a quantized one decoded). */
+static int read_node(xrtitrace_node_format format, uint64_t nodes, uint32_t ref, xrtitrace_read_fn read, void *memory,
+                     uint32_t node[XRTI2_NODE_WORDS])
+{
+    if (format == XRTITRACE_BVH2)
+        return read(memory, nodes + (uint64_t)XRTITRACE_NODE_BYTES * ref, XRTI2_NODE_WORDS, node);
+    uint32_t qnode[XRTITRACE_QNODE_WORDS];
+    int failed = read(memory, nodes + (uint64_t)XRTITRACE_QNODE_BYTES * ref, XRTITRACE_QNODE_WORDS, qnode);
+    if (!failed)
+        xrtitrace_qnode_decode(qnode, node);
+    return failed;
+}
+
+static int walk(xrtitrace_node_format format, xrti2_state *s, uint64_t nodes, uint64_t triangles, int any_hit,
+                xrtitrace_read_fn read, void *memory, xrtitrace_step_fn step, void *observer, uint32_t *rd)
 {
     xrti2_state walk = *s; /* committed only when the walk ends: a fault changes nothing */
     pending_child stack[XRTITRACE_STACK];
@@ -46,7 +59,7 @@ int xrtitrace_walk(xrti2_state *s, uint64_t nodes, uint64_t triangles, int any_h
             uint32_t node[XRTI2_NODE_WORDS];
             if (steps++ == XRTITRACE_STEP_LIMIT)
                 goto incomplete;
-            if ((failed = read(memory, nodes + (uint64_t)XRTITRACE_NODE_BYTES * ref, XRTI2_NODE_WORDS, node)))
+            if ((failed = read_node(format, nodes, ref, read, memory, node)))
                 return failed;
             unsigned hits = xrti2_node_test(&walk, node);
             if (hits) {
@@ -87,6 +100,18 @@ done:
     return 0;
 }
 
+int xrtitrace_walk(xrti2_state *s, uint64_t nodes, uint64_t triangles, int any_hit, xrtitrace_read_fn read,
+                   void *memory, xrtitrace_step_fn step, void *observer, uint32_t *rd)
+{
+    return walk(XRTITRACE_BVH2, s, nodes, triangles, any_hit, read, memory, step, observer, rd);
+}
+
+int xrtitrace_walk_qnode(xrti2_state *s, uint64_t nodes, uint64_t triangles, int any_hit, xrtitrace_read_fn read,
+                         void *memory, xrtitrace_step_fn step, void *observer, uint32_t *rd)
+{
+    return walk(XRTITRACE_QNODE, s, nodes, triangles, any_hit, read, memory, step, observer, rd);
+}
+
 int xrtitrace_read_host(void *memory, uint64_t address, unsigned n, uint32_t *words)
 {
     (void)memory;
@@ -105,16 +130,30 @@ void xrtitrace_count_step(void *tally, const xrtitrace_step *step)
         t->max_depth = step->depth;
 }
 
-void xrtitrace_batch(unsigned long n, const uint32_t (*ray)[XRTI2_RAY_WORDS], const uint32_t (*nodes)[XRTI2_NODE_WORDS],
-                     const uint32_t (*triangles)[XRTI2_TRIANGLE_WORDS], int any_hit, uint32_t *rd,
-                     uint32_t (*record)[XRTI2_STATE_WORDS], xrtitrace_tally *tally)
+static void batch(xrtitrace_node_format format, unsigned long n, const uint32_t (*ray)[XRTI2_RAY_WORDS],
+                  const void *nodes, const uint32_t (*triangles)[XRTI2_TRIANGLE_WORDS], int any_hit, uint32_t *rd,
+                  uint32_t (*record)[XRTI2_STATE_WORDS], xrtitrace_tally *tally)
 {
     xrti2_state s;
     for (unsigned long i = 0; i < n; i++) {
         xrti2_load_ray(&s, ray[i]);
         memset(&tally[i], 0, sizeof tally[i]);
-        xrtitrace_walk(&s, (uint64_t)(uintptr_t)nodes, (uint64_t)(uintptr_t)triangles, any_hit, xrtitrace_read_host, 0,
-                       xrtitrace_count_step, &tally[i], &rd[i]);
+        walk(format, &s, (uint64_t)(uintptr_t)nodes, (uint64_t)(uintptr_t)triangles, any_hit, xrtitrace_read_host, 0,
+             xrtitrace_count_step, &tally[i], &rd[i]);
         xrti2_save(&s, record[i]);
     }
+}
+
+void xrtitrace_batch(unsigned long n, const uint32_t (*ray)[XRTI2_RAY_WORDS], const uint32_t (*nodes)[XRTI2_NODE_WORDS],
+                     const uint32_t (*triangles)[XRTI2_TRIANGLE_WORDS], int any_hit, uint32_t *rd,
+                     uint32_t (*record)[XRTI2_STATE_WORDS], xrtitrace_tally *tally)
+{
+    batch(XRTITRACE_BVH2, n, ray, nodes, triangles, any_hit, rd, record, tally);
+}
+
+void xrtitrace_qnode_batch(unsigned long n, const uint32_t (*ray)[XRTI2_RAY_WORDS],
+                           const uint32_t (*qnodes)[XRTITRACE_QNODE_WORDS], const uint32_t (*triangles)[XRTI2_TRIANGLE_WORDS],
+                           int any_hit, uint32_t *rd, uint32_t (*record)[XRTI2_STATE_WORDS], xrtitrace_tally *tally)
+{
+    batch(XRTITRACE_QNODE, n, ray, qnodes, triangles, any_hit, rd, record, tally);
 }

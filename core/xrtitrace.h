@@ -21,6 +21,17 @@ extern "C" {
  * instruction may take, and the sizes of a node and a triangle in memory. */
 enum { XRTITRACE_STACK = 16, XRTITRACE_STEP_LIMIT = 4096, XRTITRACE_NODE_BYTES = 64, XRTITRACE_TRIANGLE_BYTES = 36 };
 
+/* The quantized node of rttraceq.s / rtoccq.s (spec/xrtitrace.md "Quantized nodes"), 9 words: an fp32
+ * origin, three exponent bytes, the 12 plane bytes (child 0 lo.xyz hi.xyz, then child 1), and per
+ * child ref (bits 0-26) and count (bits 27-31; QNODE_EMPTY marks an empty slot). */
+enum {
+    XRTITRACE_QNODE_ORIGIN = 0, XRTITRACE_QNODE_EXPONENTS = 3, XRTITRACE_QNODE_PLANES = 4, XRTITRACE_QNODE_CHILD = 7,
+    XRTITRACE_QNODE_WORDS = 9, XRTITRACE_QNODE_BYTES = 36, XRTITRACE_QNODE_REF_BITS = 27, XRTITRACE_QNODE_EMPTY = 31
+};
+
+/* The node formats a walk reads: the 16-word BVH2 node, or the 9-word quantized one. */
+typedef enum { XRTITRACE_BVH2, XRTITRACE_QNODE } xrtitrace_node_format;
+
 /* x[rd] bits. */
 enum { XRTITRACE_HIT = 1u, XRTITRACE_INCOMPLETE = 2u };
 
@@ -45,6 +56,16 @@ int xrtitrace_read_host(void *memory, uint64_t address, unsigned n, uint32_t *wo
 int xrtitrace_walk(xrti2_state *s, uint64_t nodes, uint64_t triangles, int any_hit, xrtitrace_read_fn read,
                    void *memory, xrtitrace_step_fn step, void *observer, uint32_t *rd);
 
+/* rttraceq.s (any_hit = 0) and rtoccq.s (any_hit = 1): the same walk on quantized nodes (node i at
+ * nodes + 36 i), each decoded by xrtitrace_qnode_decode before Xrti 2's node test. */
+int xrtitrace_walk_qnode(xrti2_state *s, uint64_t nodes, uint64_t triangles, int any_hit, xrtitrace_read_fn read,
+                         void *memory, xrtitrace_step_fn step, void *observer, uint32_t *rd);
+
+/* The unit's decoder: a quantized node as the BVH2 node whose boxes contain the quantized ones. */
+void xrtitrace_qnode_decode(const uint32_t qnode[XRTITRACE_QNODE_WORDS], uint32_t node[XRTI2_NODE_WORDS]);
+void xrtitrace_qnode_decode_batch(unsigned long n, const uint32_t (*qnode)[XRTITRACE_QNODE_WORDS],
+                                  uint32_t (*node)[XRTI2_NODE_WORDS]);
+
 /* What one or more walks took, step by step: the observer the plugin and the batch form use. */
 typedef struct {
     uint32_t nodes, pops, triangle_exits[XRTI2_TRI_EXITS], max_depth;
@@ -56,6 +77,9 @@ void xrtitrace_count_step(void *tally, const xrtitrace_step *step);
 void xrtitrace_batch(unsigned long n, const uint32_t (*ray)[XRTI2_RAY_WORDS], const uint32_t (*nodes)[XRTI2_NODE_WORDS],
                      const uint32_t (*triangles)[XRTI2_TRIANGLE_WORDS], int any_hit, uint32_t *rd,
                      uint32_t (*record)[XRTI2_STATE_WORDS], xrtitrace_tally *tally);
+void xrtitrace_qnode_batch(unsigned long n, const uint32_t (*ray)[XRTI2_RAY_WORDS],
+                           const uint32_t (*qnodes)[XRTITRACE_QNODE_WORDS], const uint32_t (*triangles)[XRTI2_TRIANGLE_WORDS],
+                           int any_hit, uint32_t *rd, uint32_t (*record)[XRTI2_STATE_WORDS], xrtitrace_tally *tally);
 
 #ifdef __cplusplus
 }

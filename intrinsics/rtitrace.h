@@ -20,6 +20,12 @@
 enum { RTITRACE_HIT = 1, RTITRACE_INCOMPLETE = 2 };
 enum { RTITRACE_STACK = 16 }; /* the unit's stack entries */
 
+/* The quantized node of rttraceq.s / rtoccq.s (spec/xrtitrace.md "Quantized nodes"): 9 words, 4-byte
+ * aligned, node i at nodes + i. Built by xrti/render/scene.py. */
+typedef struct {
+    uint32_t word[9];
+} rtitrace_qnode;
+
 /* Statistics CSRs (only with --isa=..._xrtitrace): read them with rti_read_csr() of rti.h. */
 #define RTITRACE_CSR_RTTRACECNT 0xCC8    /* rttrace.s and rtocc.s executed */
 #define RTITRACE_CSR_RTTRACECYCLES 0xCC9 /* their annotated accelerator cycles */
@@ -31,9 +37,13 @@ enum { RTITRACE_STACK = 16 }; /* the unit's stack entries */
 #ifdef XRTI_ASM_MNEMONICS
 #define RTITRACE_ASM_TRACE "rttrace.s %0, (%1), %2"
 #define RTITRACE_ASM_OCC "rtocc.s %0, (%1), %2"
+#define RTITRACE_ASM_TRACEQ "rttraceq.s %0, (%1), %2"
+#define RTITRACE_ASM_OCCQ "rtoccq.s %0, (%1), %2"
 #else
 #define RTITRACE_ASM_TRACE ".insn r 0x7B, 7, 0, %0, %1, %2"
 #define RTITRACE_ASM_OCC ".insn r 0x7B, 7, 1, %0, %1, %2"
+#define RTITRACE_ASM_TRACEQ ".insn r 0x7B, 7, 2, %0, %1, %2"
+#define RTITRACE_ASM_OCCQ ".insn r 0x7B, 7, 3, %0, %1, %2"
 #endif
 
 /* The unit reads any node and triangle of the scene: the "memory" clobber says so. */
@@ -51,6 +61,20 @@ static inline unsigned rtitrace_any_hit(const rti2_node *nodes, const rti_triang
     return (unsigned)result;
 }
 
+static inline unsigned rtitrace_closest_hit_q(const rtitrace_qnode *nodes, const rti_triangle *triangles)
+{
+    unsigned long result;
+    __asm__ volatile(RTITRACE_ASM_TRACEQ : "=r"(result) : "r"(nodes), "r"(triangles) : "memory");
+    return (unsigned)result;
+}
+
+static inline unsigned rtitrace_any_hit_q(const rtitrace_qnode *nodes, const rti_triangle *triangles)
+{
+    unsigned long result;
+    __asm__ volatile(RTITRACE_ASM_OCCQ : "=r"(result) : "r"(nodes), "r"(triangles) : "memory");
+    return (unsigned)result;
+}
+
 #else /* host fallback */
 
 #include "xrtitrace.h"
@@ -62,6 +86,13 @@ static inline unsigned rtitrace_host(const rti2_node *nodes, const rti_triangle 
                    0, 0, 0, &result);
     return result;
 }
+static inline unsigned rtitrace_host_q(const rtitrace_qnode *nodes, const rti_triangle *triangles, int any_hit)
+{
+    uint32_t result;
+    xrtitrace_walk_qnode(rti2_host(), (uint64_t)(uintptr_t)nodes, (uint64_t)(uintptr_t)triangles, any_hit,
+                         xrtitrace_read_host, 0, 0, 0, &result);
+    return result;
+}
 static inline unsigned rtitrace_closest_hit(const rti2_node *nodes, const rti_triangle *triangles)
 {
     return rtitrace_host(nodes, triangles, 0);
@@ -69,6 +100,14 @@ static inline unsigned rtitrace_closest_hit(const rti2_node *nodes, const rti_tr
 static inline unsigned rtitrace_any_hit(const rti2_node *nodes, const rti_triangle *triangles)
 {
     return rtitrace_host(nodes, triangles, 1);
+}
+static inline unsigned rtitrace_closest_hit_q(const rtitrace_qnode *nodes, const rti_triangle *triangles)
+{
+    return rtitrace_host_q(nodes, triangles, 0);
+}
+static inline unsigned rtitrace_any_hit_q(const rtitrace_qnode *nodes, const rti_triangle *triangles)
+{
+    return rtitrace_host_q(nodes, triangles, 1);
 }
 
 #endif

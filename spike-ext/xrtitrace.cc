@@ -1,6 +1,7 @@
 // librti: the trace family for Spike (spec/xrtitrace.md): the extension rtitrace (ISA token xrtitrace).
 //   rttrace.s rd, (rs1), rs2   walk the BVH2 at x[rs1], closest hit over the triangles at x[rs2]
 //   rtocc.s rd, (rs1), rs2     the same walk, any hit (shadow rays)
+//   rttraceq.s, rtoccq.s       the same two walks on quantized 36-byte nodes
 // The walk is core/xrtitrace.c on the hart's Xrti 2 ray state (rtibvh must be enabled on the hart:
 // without it both are illegal). The core works on a copy of the state and commits at the end, so a
 // faulting node or triangle word traps precisely with no state changed.
@@ -28,11 +29,15 @@ namespace {
 // The core's constants and result bits are the spec's.
 static_assert(XRTITRACE_STACK == XRTITRACE_CONSTANTS_STACK && XRTITRACE_STEP_LIMIT == XRTITRACE_CONSTANTS_STEP_LIMIT &&
               XRTITRACE_NODE_BYTES == XRTITRACE_CONSTANTS_NODE_BYTES &&
-              XRTITRACE_TRIANGLE_BYTES == XRTITRACE_CONSTANTS_TRIANGLE_BYTES);
+              XRTITRACE_TRIANGLE_BYTES == XRTITRACE_CONSTANTS_TRIANGLE_BYTES &&
+              XRTITRACE_QNODE_BYTES == XRTITRACE_CONSTANTS_QNODE_BYTES &&
+              XRTITRACE_QNODE_REF_BITS == XRTITRACE_CONSTANTS_QNODE_REF_BITS &&
+              XRTITRACE_QNODE_EMPTY == XRTITRACE_CONSTANTS_QNODE_EMPTY);
 static_assert(XRTITRACE_HIT == 1 << XRTITRACE_RESULT_HIT && XRTITRACE_INCOMPLETE == 1 << XRTITRACE_RESULT_INCOMPLETE);
 
 constexpr reg_t NODE_ALIGN = 64, WORD_ALIGN = 4;
-const ri5cy::custom_insn* const timing_of[OPS] = {&ri5cy::spec::xrtitrace::rttrace_s, &ri5cy::spec::xrtitrace::rtocc_s};
+const ri5cy::custom_insn* const timing_of[OPS] = {&ri5cy::spec::xrtitrace::rttrace_s, &ri5cy::spec::xrtitrace::rtocc_s,
+                                                  &ri5cy::spec::xrtitrace::rttraceq_s, &ri5cy::spec::xrtitrace::rtoccq_s};
 
 hart_t& hart_of(processor_t* p) { return *static_cast<hart_t*>(p->get_extension(EXTENSION)); }
 
@@ -67,13 +72,13 @@ reg_t execute(processor_t* p, insn_t insn, reg_t pc) {
   require_register(insn, insn.rs1(), RVE);
   require_register(insn, insn.rs2(), RVE);
   const reg_t nodes = p->get_state()->XPR[insn.rs1()], triangles = p->get_state()->XPR[insn.rs2()];
-  if (nodes & (NODE_ALIGN - 1)) throw trap_load_address_misaligned(false, nodes, 0, 0);
+  if (nodes & ((quantized(OP) ? WORD_ALIGN : NODE_ALIGN) - 1)) throw trap_load_address_misaligned(false, nodes, 0, 0);
   if (triangles & (WORD_ALIGN - 1)) throw trap_load_address_misaligned(false, triangles, 0, 0);
   memory_port memory{p};
   xrtitrace_tally steps{};
   uint32_t rd = 0;
-  if (xrtitrace_walk(&ray->state, nodes, triangles, OP == op::occ, read_words, &memory, xrtitrace_count_step, &steps,
-                     &rd))
+  if ((quantized(OP) ? xrtitrace_walk_qnode : xrtitrace_walk)(&ray->state, nodes, triangles, any_hit(OP), read_words,
+                                                              &memory, xrtitrace_count_step, &steps, &rd))
     p->get_mmu()->load<uint32_t>(memory.fault);  // raises the walk's trap; the state is unchanged
   const unsigned accelerator_cycles = ext.count(OP, rd, steps);
   write_x_register(p, insn.rd(), rd, LOGGED);
@@ -92,13 +97,16 @@ insn_desc_t describe(uint32_t match, uint32_t mask) {
 
 std::vector<insn_desc_t> hart_t::get_instructions(const processor_t& proc) {
   hart = proc.get_id();
-  return {describe<op::trace>(MATCH_RTTRACE_S, MASK_RTTRACE_S), describe<op::occ>(MATCH_RTOCC_S, MASK_RTOCC_S)};
+  return {describe<op::trace>(MATCH_RTTRACE_S, MASK_RTTRACE_S), describe<op::occ>(MATCH_RTOCC_S, MASK_RTOCC_S),
+          describe<op::traceq>(MATCH_RTTRACEQ_S, MASK_RTTRACEQ_S), describe<op::occq>(MATCH_RTOCCQ_S, MASK_RTOCCQ_S)};
 }
 
 std::vector<disasm_insn_t*> hart_t::get_disasms(const processor_t*) {
   using namespace disasm_operand;
   return {new disasm_insn_t("rttrace.s", MATCH_RTTRACE_S, MASK_RTTRACE_S, {&x_rd, &x_rs1_address, &x_rs2}),
-          new disasm_insn_t("rtocc.s", MATCH_RTOCC_S, MASK_RTOCC_S, {&x_rd, &x_rs1_address, &x_rs2})};
+          new disasm_insn_t("rtocc.s", MATCH_RTOCC_S, MASK_RTOCC_S, {&x_rd, &x_rs1_address, &x_rs2}),
+          new disasm_insn_t("rttraceq.s", MATCH_RTTRACEQ_S, MASK_RTTRACEQ_S, {&x_rd, &x_rs1_address, &x_rs2}),
+          new disasm_insn_t("rtoccq.s", MATCH_RTOCCQ_S, MASK_RTOCCQ_S, {&x_rd, &x_rs1_address, &x_rs2})};
 }
 
 namespace {

@@ -15,7 +15,7 @@ using namespace xrti_plugin;
 #define EXTENSION_NAME(name, core, rtl) #name
 const char* const EXTENSION = XRTI2TRACE_VARIANTS(EXTENSION_NAME);  // the family's one variant (spec/variants.toml)
 #undef EXTENSION_NAME
-const char* const mnemonics[OPS] = {"rttrace.s", "rtocc.s"};
+const char* const mnemonics[OPS] = {"rttrace.s", "rtocc.s", "rttraceq.s", "rtoccq.s"};
 static const char* const TRIANGLE_FORMS[2] = {"rttri.s", "rtany.s"};  // the test each walk runs per triangle
 static const char* const TABLE = "rtitrace_step";
 
@@ -24,6 +24,7 @@ static cycle_table load_cycles() {
   cycle_table table;
   table.start = cycle_row(rows, TABLE, EXTENSION, "start");
   table.node = cycle_row(rows, TABLE, EXTENSION, "node");
+  table.qnode = cycle_row(rows, TABLE, EXTENSION, "qnode");
   table.pop = cycle_row(rows, TABLE, EXTENSION, "pop");
   table.end = cycle_row(rows, TABLE, EXTENSION, "end");
   for (unsigned form = 0; form < 2; form++)
@@ -43,19 +44,21 @@ std::vector<csr_t_p> hart_t::get_csrs(processor_t& proc) const {
 }
 
 unsigned hart_t::count(op o, uint32_t rd, const xrtitrace_tally& steps) {
-  const unsigned form = unsigned(o);
-  unsigned total = cycles.start + steps.nodes * cycles.node + steps.pops * cycles.pop + cycles.end;
+  const unsigned form = any_hit(o), index = unsigned(o);
+  unsigned total =
+      cycles.start + steps.nodes * (quantized(o) ? cycles.qnode : cycles.node) + steps.pops * cycles.pop + cycles.end;
   for (unsigned e = 0; e < XRTI2_TRI_EXITS; e++) {
     total += steps.triangle_exits[e] * cycles.triangle[form][e];
     stats.triangle_exits[form][e] += steps.triangle_exits[e];
     stats.triangles += steps.triangle_exits[e];
   }
-  stats.executed[form]++;
-  stats.cycles[form] += total;
+  stats.executed[index]++;
+  stats.cycles[index] += total;
   stats.instructions++;
   stats.accelerator_cycles += total;
-  stats.incomplete[form] += (rd & XRTITRACE_INCOMPLETE) != 0;
+  stats.incomplete[index] += (rd & XRTITRACE_INCOMPLETE) != 0;
   stats.nodes += steps.nodes;
+  if (quantized(o)) stats.qnodes += steps.nodes;
   stats.pops += steps.pops;
   stats.max_depth = std::max<uint64_t>(stats.max_depth, steps.max_depth);
   return total;
@@ -66,13 +69,20 @@ std::string hart_t::statistics_json() const {
   std::ostringstream out;
   out << "{\"hart\": " << hart << ", \"variant\": \"" << EXTENSION << "\"";
   for (unsigned o = 0; o < OPS; o++) out << ", \"" << mnemonics[o] << "\": " << stats.executed[o];
-  out << ", \"incomplete\": {\"" << mnemonics[0] << "\": " << stats.incomplete[0] << ", \"" << mnemonics[1]
-      << "\": " << stats.incomplete[1] << "}, \"steps\": {\"node\": " << stats.nodes << ", \"pop\": " << stats.pops;
+  out << ", \"incomplete\": {";
+  for (unsigned o = 0; o < OPS; o++) out << (o ? ", \"" : "\"") << mnemonics[o] << "\": " << stats.incomplete[o];
+  out << "}, \"steps\": {\"node\": " << stats.nodes - stats.qnodes << ", \"qnode\": " << stats.qnodes
+      << ", \"pop\": " << stats.pops;
   for (unsigned form = 0; form < 2; form++)
     for (unsigned e = 0; e < XRTI2_TRI_EXITS; e++)
       out << ", \"" << TRIANGLE_FORMS[form] << ":" << xrti2_triangle_exit_name(e) << "\": " << stats.triangle_exits[form][e];
-  out << "}, \"max_depth\": " << stats.max_depth << ", \"cycles\": {\"" << mnemonics[0] << "\": " << stats.cycles[0]
-      << ", \"" << mnemonics[1] << "\": " << stats.cycles[1] << ", \"total\": " << stats.cycles[0] + stats.cycles[1] << "}}";
+  out << "}, \"max_depth\": " << stats.max_depth << ", \"cycles\": {";
+  uint64_t total = 0;
+  for (unsigned o = 0; o < OPS; o++) {
+    out << "\"" << mnemonics[o] << "\": " << stats.cycles[o] << ", ";
+    total += stats.cycles[o];
+  }
+  out << "\"total\": " << total << "}}";
   return out.str();
 }
 

@@ -14,21 +14,24 @@ namespace xrtitrace {
 
 extern const char* const EXTENSION;  // "rtitrace": --extension=rtitrace, --isa=..._xrtitrace
 
-// The instructions: the walk's triangle test is rttri.s's (trace) or rtany.s's (occ).
-enum class op { trace, occ, count };
+// The instructions: the walk's triangle test is rttri.s's (trace) or rtany.s's (occ); the q forms walk
+// quantized nodes.
+enum class op { trace, occ, traceq, occq, count };
 constexpr unsigned OPS = unsigned(op::count);
+constexpr bool any_hit(op o) { return o == op::occ || o == op::occq; }
+constexpr bool quantized(op o) { return o == op::traceq || o == op::occq; }
 extern const char* const mnemonics[OPS];
 
 // Table rtitrace_step: one instruction costs start + each step's row + end.
 struct cycle_table {
-  unsigned start = 0, node = 0, pop = 0, end = 0;
+  unsigned start = 0, node = 0, qnode = 0, pop = 0, end = 0;  // qnode: a node step of rttraceq.s / rtoccq.s
   unsigned triangle[2][XRTI2_TRI_EXITS] = {};  // keys rttri.s:<exit> (walks of rttrace.s), rtany.s:<exit> (rtocc.s)
 };
 
 struct statistics {
   uint64_t executed[OPS] = {}, cycles[OPS] = {}, incomplete[OPS] = {};
-  uint64_t instructions = 0, accelerator_cycles = 0, triangles = 0;  // the CSRs' totals (and nodes)
-  uint64_t nodes = 0, pops = 0, triangle_exits[2][XRTI2_TRI_EXITS] = {}, max_depth = 0;
+  uint64_t instructions = 0, accelerator_cycles = 0, triangles = 0;  // the CSRs' totals (and nodes: both formats)
+  uint64_t nodes = 0, qnodes = 0, pops = 0, triangle_exits[2][XRTI2_TRI_EXITS] = {}, max_depth = 0;
 };
 
 class hart_t : public extension_t {

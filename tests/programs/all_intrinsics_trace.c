@@ -2,6 +2,7 @@
 #include "rtitrace.h"
 
 static rti2_node nodes[2];
+static rtitrace_qnode qnodes[2];
 static rti_triangle triangles[2];
 volatile unsigned x_sink;
 
@@ -9,4 +10,6 @@ void all_intrinsics_trace(void)
 {
     x_sink = rtitrace_closest_hit(nodes, triangles);
     x_sink = rtitrace_any_hit(nodes, triangles);
+    x_sink = rtitrace_closest_hit_q(qnodes, triangles);
+    x_sink = rtitrace_any_hit_q(qnodes, triangles);
 }

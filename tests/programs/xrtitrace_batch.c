@@ -1,8 +1,9 @@
 /* The trace family's co-verification: every ray of RAYS through one scene in one Spike launch.
- *   xrtitrace_batch.elf trace|occ SCENE RAYS OUT
- *   SCENE: the node count, the triangle count, the BVH2 nodes (16 words each), the triangles (9 words each)
+ *   xrtitrace_batch.elf trace|occ|traceq|occq SCENE RAYS OUT
+ *   SCENE: the node count, the triangle count, the nodes (BVH2, 16 words each; quantized for traceq and
+ *   occq, 9 words each), the triangles (9 words each)
  *   RAYS: 7 words each (origin, direction, t_max)
- *   OUT: per ray, x[rd] of rttrace.s (trace) or rtocc.s (occ) after its own rtray.s, then the 16-word
+ *   OUT: per ray, x[rd] of rttrace.s (trace), rtocc.s (occ), rttraceq.s or rtoccq.s after its own rtray.s, then the 16-word
  *   state block rtsave writes. */
 #include <stdint.h>
 #include <stdio.h>
@@ -13,7 +14,11 @@
 
 enum { MAX_NODES = 8192, MAX_TRIANGLES = 16384, CHUNK = 256 };
 
-static rti2_node nodes[MAX_NODES];
+static union {
+    rti2_node bvh2[MAX_NODES]; /* 64-byte aligned */
+    rtitrace_qnode quantized[MAX_NODES];
+} nodes;
+static int quantized;
 static rti_triangle triangles[MAX_TRIANGLES];
 static rti2_ray rays[CHUNK];
 static uint32_t outputs[CHUNK][17];
@@ -26,8 +31,9 @@ static int load_scene(const char *path)
     if (in < 0 || xrti_host_read_all(in, counts, sizeof counts) != (long)sizeof counts || counts[0] > MAX_NODES ||
         counts[1] > MAX_TRIANGLES)
         return -1;
-    long node_bytes = (long)counts[0] * (long)sizeof nodes[0], triangle_bytes = (long)counts[1] * (long)sizeof triangles[0];
-    if (xrti_host_read_all(in, nodes, node_bytes) != node_bytes ||
+    long node_bytes = (long)counts[0] * (long)(quantized ? sizeof nodes.quantized[0] : sizeof nodes.bvh2[0]),
+         triangle_bytes = (long)counts[1] * (long)sizeof triangles[0];
+    if (xrti_host_read_all(in, &nodes, node_bytes) != node_bytes ||
         xrti_host_read_all(in, triangles, triangle_bytes) != triangle_bytes)
         return -1;
     return xrti_host_close(in);
@@ -35,11 +41,13 @@ static int load_scene(const char *path)
 
 int main(int argc, char **argv)
 {
-    if (argc != 5 || (strcmp(argv[1], "trace") && strcmp(argv[1], "occ"))) {
-        printf("usage: xrtitrace_batch.elf trace|occ SCENE RAYS OUT\n");
+    if (argc != 5 || (strcmp(argv[1], "trace") && strcmp(argv[1], "occ") && strcmp(argv[1], "traceq") &&
+                      strcmp(argv[1], "occq"))) {
+        printf("usage: xrtitrace_batch.elf trace|occ|traceq|occq SCENE RAYS OUT\n");
         return 2;
     }
     int any_hit = argv[1][0] == 'o';
+    quantized = argv[1][strlen(argv[1]) - 1] == 'q';
     if (load_scene(argv[2]) < 0) {
         printf("xrtitrace_batch: %s is not a scene of at most %d nodes and %d triangles\n", argv[2], MAX_NODES,
                MAX_TRIANGLES);
@@ -59,7 +67,11 @@ int main(int argc, char **argv)
         long n = got / (long)sizeof rays[0];
         for (long i = 0; i < n; i++) {
             rti2_load_ray(&rays[i]);
-            outputs[i][0] = any_hit ? rtitrace_any_hit(nodes, triangles) : rtitrace_closest_hit(nodes, triangles);
+            if (quantized)
+                outputs[i][0] = any_hit ? rtitrace_any_hit_q(nodes.quantized, triangles)
+                                        : rtitrace_closest_hit_q(nodes.quantized, triangles);
+            else
+                outputs[i][0] = any_hit ? rtitrace_any_hit(nodes.bvh2, triangles) : rtitrace_closest_hit(nodes.bvh2, triangles);
             rti2_save(&block);
             memcpy(&outputs[i][1], block.word, sizeof block.word);
         }

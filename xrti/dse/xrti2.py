@@ -32,7 +32,7 @@ def _finite(b: int) -> bool:
     return math.isfinite(fp32.value(b))
 
 
-def _next_down(b: int) -> int:
+def next_down(b: int) -> int:
     """IEEE nextDown on a non-NaN fp32 bit pattern (core/xrti2_box.c)."""
     v = fp32.value(b)
     if v == 0:
@@ -47,7 +47,7 @@ def _steps(b: int, down: bool) -> int:
     if not _finite(b):
         return INF | SIGN_BIT if down else INF
     for _ in range(3):
-        b = _next_down(b) if down else _next_down(b ^ SIGN_BIT) ^ SIGN_BIT
+        b = next_down(b) if down else next_down(b ^ SIGN_BIT) ^ SIGN_BIT
     return b
 
 

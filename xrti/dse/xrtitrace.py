@@ -25,17 +25,19 @@ with them and compares them with the core through ctypes where they compute).
 """
 from __future__ import annotations
 
+import math
 import tomllib
 from functools import cache
 
 from xrti.dse import dataflow, schedule, xrti2
 from xrti.dse.dataflow import Dataflow
 from xrti.isa import spec
+from xrti.numerics import fp32
 
 VARIANT = "rtitrace"
 TABLE = "rtitrace_step"
 INSTRUCTIONS = {"rttrace.s": "rttri.s", "rtocc.s": "rtany.s"}  # each walk's triangle test (its row prefix)
-NODE_WORDS, BOX_WORDS = 16, 12
+NODE_WORDS, BOX_WORDS, QNODE_WORDS = 16, 12, 9
 STACK_BITS = 96  # an entry as core/xrtitrace.c keeps it: the child's ref, count and entry distance, 32 bits each
 HIT, INCOMPLETE = 1, 2  # x[rd] bits
 DEFAULT_COUNTS = xrti2.DEFAULT_COUNTS  # the same unit as rtibvh's: the walk adds a walker and the stack
@@ -48,8 +50,30 @@ def _next_step(rd: int, ref: int, count: int) -> tuple:
     return ("leaf", ref, count) if count else ("node", ref)
 
 
+def _qnode_ref(word: int) -> int:
+    return word & (1 << spec_constants()["qnode_ref_bits"]) - 1
+
+
+def _qnode_empty(word: int) -> bool:
+    """A child word's count field is the empty slot's code (spec constants qnode_ref_bits, qnode_empty)."""
+    return word >> spec_constants()["qnode_ref_bits"] == spec_constants()["qnode_empty"]
+
+
+def _qnode_count(word: int) -> int:
+    return 0 if _qnode_empty(word) else word >> spec_constants()["qnode_ref_bits"]
+
+
 OPERATIONS = {
     **xrti2.OPERATIONS,
+    # the dequantization fma(2q, 2^(e-128), origin): both factors exact fp32 values, wired from the bytes
+    **{f"plane_byte{j}": (lambda w, j=j: fp32.bits(2.0 * (w >> 8 * (j % 4) & 0xFF))) for j in range(BOX_WORDS)},
+    **{f"scale{a}": (lambda w, a=a: fp32.bits(math.ldexp(1.0, (w >> 8 * a & 0xFF) - 128))) for a in range(3)},
+    # IEEE nextDown for a lo plane, nextUp for a hi plane; an empty slot's box is lo = +inf, hi = -inf
+    "step_down": lambda b, child: xrti2.INF if _qnode_empty(child) else xrti2.next_down(b),
+    "step_up": lambda b, child: xrti2.INF | xrti2.SIGN_BIT if _qnode_empty(child)
+        else xrti2.next_down(b ^ xrti2.SIGN_BIT) ^ xrti2.SIGN_BIT,
+    "qnode_ref": _qnode_ref,
+    "qnode_count": _qnode_count,
     "stack_read": lambda entry: entry,  # the top entry's entry distance: a register-file read
     "push": lambda rd, ref, count, entry: (ref, count, entry) if rd & 3 == 3 else None,
     "next_step": _next_step,
@@ -58,18 +82,46 @@ OPERATIONS = {
 
 # ---- the steps' dataflows ----
 
+def _walk_outputs(g: Dataflow, test: Dataflow, refs, counts) -> Dataflow:
+    """The node step's tail after its box tests: the near and far child's ref and count, the push, the next step."""
+    near_ref = g.add("near.ref", "SIMPLE", "select", "near_is_1", refs[1], refs[0])
+    near_count = g.add("near.count", "SIMPLE", "select", "near_is_1", counts[1], counts[0])
+    far_ref = g.add("far.ref", "SIMPLE", "select", "near_is_1", refs[0], refs[1])
+    far_count = g.add("far.count", "SIMPLE", "select", "near_is_1", counts[0], counts[1])
+    push = g.add(PUSH, "SIMPLE", "push", "rd", far_ref, far_count, "far_entry")
+    g.outputs = {**test.outputs, PUSH: push, NEXT: g.add(NEXT, "SIMPLE", "next_step", "rd", near_ref, near_count)}
+    return g
+
+
 def node_step() -> Dataflow:
     """One inner node: rtnode.s's 12 box words and tests, then the 4 ref/count words, push and next."""
     test = xrti2.node()
     g = Dataflow(VARIANT, "node", list(test.nodes))
     ref0, ref1, count0, count1 = (g.add(f"n{i}", "MEM", "load", f"node.w{i}") for i in range(BOX_WORDS, NODE_WORDS))
-    near_ref = g.add("near.ref", "SIMPLE", "select", "near_is_1", ref1, ref0)
-    near_count = g.add("near.count", "SIMPLE", "select", "near_is_1", count1, count0)
-    far_ref = g.add("far.ref", "SIMPLE", "select", "near_is_1", ref0, ref1)
-    far_count = g.add("far.count", "SIMPLE", "select", "near_is_1", count0, count1)
-    push = g.add(PUSH, "SIMPLE", "push", "rd", far_ref, far_count, "far_entry")
-    g.outputs = {**test.outputs, PUSH: push, NEXT: g.add(NEXT, "SIMPLE", "next_step", "rd", near_ref, near_count)}
-    return g
+    return _walk_outputs(g, test, (ref0, ref1), (count0, count1))
+
+
+def qnode_step() -> Dataflow:
+    """One quantized node (rttraceq.s, rtoccq.s; spec/xrtitrace.md "Quantized nodes"): its 9 words in
+    memory order; each of the 12 planes one fused add origin + q 2^(e-127) (FMA), then its one-ulp
+    outward step, or the empty slot's infinity when its child word says so (SIMPLE), standing for the
+    box word rtnode.s would load; then rtnode.s's tests unchanged, and the child words unpacked into
+    ref and count. The 12 adds share the FMAs with the 24 plane distances: on 4 FMAs a quantized
+    node step is no shorter than a BVH2 one (the words it saves are not the bottleneck there)."""
+    test = xrti2.node()
+    g = Dataflow(VARIANT, "qnode")
+    order = [0,3,4,1,5,2,6,7,8]
+    words = dict(zip(order, (g.add(f"q{i}", "MEM", "load", f"qnode.w{i}") for i in order)))
+    scales = [g.add(f"scale.{c}", "SIMPLE", f"scale{a}", words[3]) for a, c in enumerate("xyz")]
+    for j in range(BOX_WORDS):  # box word j: child j // 6, its lo.xyz then hi.xyz
+        side = "up" if j % 6 >= 3 else "down"
+        operand = g.add(f"n{j}.q", "SIMPLE", f"plane_byte{j}", words[4 + j // 4])
+        exact = g.add(f"n{j}.exact", "FMA", "fma", operand, scales[j % 3], words[j % 3])
+        g.add(f"n{j}", "SIMPLE", f"step_{side}", exact, words[7 + j // 6])
+    g.nodes += [n for n in test.nodes if not (n.unit == "MEM" and n.name in {f"n{j}" for j in range(BOX_WORDS)})]
+    refs = [g.add(f"child{c}.ref", "SIMPLE", "qnode_ref", words[7 + c]) for c in range(2)]
+    counts = [g.add(f"child{c}.count", "SIMPLE", "qnode_count", words[7 + c]) for c in range(2)]
+    return _walk_outputs(g, test, refs, counts)
 
 
 def pop_step() -> Dataflow:
@@ -129,7 +181,8 @@ def step_cycles(graph: Dataflow, units) -> dict[str, int]:
 
 def step_graphs() -> dict[str, Dataflow]:
     """The dataflow of each kind of step: node, pop, and each walk's triangle test (rttri.s, rtany.s)."""
-    return {"node": node_step(), "pop": pop_step(), **{test: triangle_step(insn) for insn, test in INSTRUCTIONS.items()}}
+    return {"node": node_step(), "qnode": qnode_step(), "pop": pop_step(),
+            **{test: triangle_step(insn) for insn, test in INSTRUCTIONS.items()}}
 
 
 def step_key(kind: str, exit_name: str) -> str:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from xrti.isa import spec
 from xrti.render import bvh as bvh_module
 from xrti.render import mesh as mesh_module
 
@@ -19,6 +20,12 @@ BVH_NODE = np.dtype([("lo", "<f4", 3), ("hi", "<f4", 3), ("first", "<u4"), ("cou
 # Both children's boxes in 64 bytes: the fixed node of the software baseline and the Xrti 2 node test.
 BVH2_NODE = np.dtype([("box", "<f4", (2, 6)), ("ref", "<u4", 2), ("count", "<u4", 2)])
 BVH2_ALIGN = 64  # the ray tracer places the node array on this boundary (scene.h)
+# The quantized node of rttraceq.s / rtoccq.s (spec/xrtitrace.md "Quantized nodes"), 36 bytes: plane
+# origin + q 2^(exponent - 127) per axis; child word = ref | count << QNODE_REF_BITS.
+QNODE = np.dtype([("origin", "<f4", 3), ("exponent", "u1", 4), ("plane", "u1", (2, 6)), ("child", "<u4", 2)])
+_TRACE = spec.family("xrtitrace")["constants"]
+QNODE_REF_BITS, QNODE_EMPTY = _TRACE["qnode_ref_bits"], _TRACE["qnode_empty"]
+QNODE_STEPS, QNODE_MIN_SCALE = 255, -127  # a plane byte's largest value; the smallest exponent's power of 2
 BACKGROUND = (0.10, 0.11, 0.14)
 AMBIENT = 0.2
 DEFAULT_ALBEDO = (0.80, 0.72, 0.60)
@@ -87,6 +94,65 @@ def bvh2_nodes(lo: np.ndarray, hi: np.ndarray, first: np.ndarray, count: np.ndar
     nodes["count"] = count[children]
     nodes["ref"] = np.where(count[children] > 0, first[children], index_of[children])
     return nodes
+
+
+def _two_sum(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """a + b = s + e exactly, s = RN(a + b) in fp64 (Knuth's TwoSum: no overflow for fp32 inputs)."""
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+def _scaled_bound(x: np.ndarray, origin: np.ndarray, scale: np.ndarray, up: bool) -> np.ndarray:
+    """ceil (up) or floor of (x - origin) / 2^scale, exact for fp32 x >= origin (as fp64 arrays).
+    x - origin = h + l (TwoSum) with |l| <= ulp(h) / 2, and y = h 2^-scale is exact (a power of 2,
+    far from fp64's range ends). A y that is not an integer lies at least ulp(y) from every integer,
+    more than |l 2^-scale|: then floor and ceil of y are those of the exact quotient. An integer y is
+    the exact quotient's floor and ceiling unless l moves it off: then l's sign decides."""
+    h, l = _two_sum(x, -origin)
+    y = np.ldexp(h, -scale)
+    bound = np.ceil(y) if up else np.floor(y)
+    on_integer = bound == y
+    return bound + np.where(on_integer & ((l > 0) if up else (l < 0)), 1 if up else -1, 0)
+
+
+def qnodes(bvh2: np.ndarray) -> np.ndarray:
+    """The quantized nodes of BVH2 nodes (same tree, same refs), conservative by construction: per axis
+    the origin is the children's smallest lo and the exponent the smallest power of 2 that spans their
+    largest hi in QNODE_STEPS steps; each lo plane byte is floor((lo - origin) / 2^k) and each hi plane
+    byte the ceiling, computed exactly, so origin + q 2^k bounds every real box outward. An empty slot
+    gets count QNODE_EMPTY. Raises ValueError for what the format cannot hold."""
+    lo, hi = bvh2["box"][:, :, :3].astype(float), bvh2["box"][:, :, 3:].astype(float)
+    empty = ~(lo <= hi).all(axis=2) & (bvh2["count"] == 0)
+    used = ~empty
+    if not np.isfinite(np.where(used[:, :, None], np.concatenate([lo, hi], axis=2), 0)).all():
+        raise ValueError("qnodes: a child box with an infinite or NaN bound cannot be quantized")
+    if (~(lo <= hi).all(axis=2) & used).any():
+        raise ValueError("qnodes: a leaf or inner child with an empty box")
+    if (bvh2["ref"] >> QNODE_REF_BITS).any():
+        raise ValueError(f"qnodes: a ref does not fit in {QNODE_REF_BITS} bits")
+    if (bvh2["count"] >= QNODE_EMPTY).any():
+        raise ValueError(f"qnodes: a leaf of {int(bvh2['count'].max())} triangles (at most {QNODE_EMPTY - 1})")
+    origin = np.where(used[:, :, None], lo, np.inf).min(axis=1)
+    top = np.where(used[:, :, None], hi, -np.inf).max(axis=1)
+    origin, top = np.where(np.isfinite(origin), origin, 0.0), np.where(np.isfinite(top), top, 0.0)
+    lo, hi = (np.where(used[:, :, None], bound, origin[:, None, :]) for bound in (lo, hi))  # an empty slot's planes: 0
+    extent = _two_sum(top, -origin)[0]
+    with np.errstate(divide="ignore"):
+        guess = np.ceil(np.log2(np.where(extent > 0, extent / QNODE_STEPS, 1.0))).astype(int)
+    scale = np.maximum(np.where(extent > 0, guess - 1, QNODE_MIN_SCALE), QNODE_MIN_SCALE)
+    for _ in range(3):  # the guess is within one of the smallest exponent that fits: settle it exactly
+        scale += _scaled_bound(top, origin, scale, True) > QNODE_STEPS
+    out = np.zeros(len(bvh2), QNODE)
+    out["origin"] = origin
+    out["exponent"][:, :3] = scale - QNODE_MIN_SCALE
+    for c in range(2):
+        planes = np.concatenate([_scaled_bound(lo[:, c], origin, scale, False), _scaled_bound(hi[:, c], origin, scale, True)],
+                                axis=1)
+        out["plane"][:, c] = planes
+    count = np.where(empty, QNODE_EMPTY, bvh2["count"]).astype(np.uint32)
+    out["child"] = np.where(empty, 0, bvh2["ref"]).astype(np.uint32) | count << np.uint32(QNODE_REF_BITS)
+    return out
 
 
 def _camera(name: str, lo: np.ndarray, hi: np.ndarray, width: int, height: int):
