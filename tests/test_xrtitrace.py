@@ -241,11 +241,15 @@ def test_a_walk_finds_the_nearer_leafs_hit(trap_run):
     runs, _, _ = trap_run
     assert "trace traps 0 cause 0 tval 0" in runs["rtitrace"].stdout
     assert "trace rd 1 t_max 40000000 primitive 0" in runs["rtitrace"].stdout
+    assert "traceq traps 0 cause 0 tval 0" in runs["rtitrace"].stdout  # the hand-made quantized root
+    assert "traceq rd 1 t_max 40000000 primitive 0" in runs["rtitrace"].stdout
 
 
 @pytest.mark.parametrize("case,cause", [("misaligned nodes", CAUSE_LOAD_MISALIGNED),
                                         ("misaligned triangles", CAUSE_LOAD_MISALIGNED),
-                                        ("unmapped node", CAUSE_LOAD_ACCESS), ("unmapped triangle", CAUSE_LOAD_ACCESS)])
+                                        ("unmapped node", CAUSE_LOAD_ACCESS), ("unmapped triangle", CAUSE_LOAD_ACCESS),
+                                        ("misaligned qnodes", CAUSE_LOAD_MISALIGNED),
+                                        ("unmapped qnode", CAUSE_LOAD_ACCESS)])
 def test_a_trap_in_the_walk_is_precise(trap_run, case, cause):
     """The unmapped ones fault after the walk has recorded the hit at t = 2 on its copy: t_max, the
     record and rd stay as they were, and mtval is the faulting word."""

@@ -21,12 +21,27 @@ static const rti_triangle triangles[2] = {{{0, 0, 1}, {1, 0, 1}, {0, 1, 1}}, {{0
 #define BOX1 {{0, 0, -1.1f}, {1, 1, 1.05f}}
 static rti2_node nodes[2] = {{{BOX0, BOX1}, {0, 1}, {1, 0}},           /* child 1: inner node 1 */
                              {{BOX1, {{1, 1, 1}, {-1, -1, -1}}}, {1, 0}, {1, 0}}}; /* triangle 1; empty slot */
+/* The same root as a quantized node (spec/xrtitrace.md "Quantized nodes"), by hand: origin (0, 0, -2),
+ * every exponent byte 121 (steps of 2^-6); child 0 z planes bytes 185 and 205 (0.890625, 1.203125:
+ * entered at t = 1.796875), child 1 z planes 57 and 196 (-1.109375, 1.0625: entered at 1.9375, before
+ * the hit at t = 2); x and y bytes 0 and 64 (0 and 1). Child 0: the leaf of triangle 0; child 1 an
+ * empty slot (count 31), then an inner node the test places. */
+#define QNODE_CHILD(ref, count) ((uint32_t)(ref) | (uint32_t)(count) << 27)
+static rtitrace_qnode qnodes[1] = {{{0x00000000u, 0x00000000u, 0xC0000000u, 0x00797979u, 0x40B90000u, 0x0000CD40u,
+                                     0xC4404039u, QNODE_CHILD(0, 1), QNODE_CHILD(0, 31)}}};
 static rti2_state_block good, now;
 
 static unsigned long trace(const rti2_node *n, const rti_triangle *t)
 {
     unsigned long rd = SENTINEL;
     __asm__ volatile(".insn r 0x7B, 7, 0, %0, %1, %2" : "+r"(rd) : "r"(n), "r"(t) : "memory");
+    return rd;
+}
+
+static unsigned long traceq(const rtitrace_qnode *n, const rti_triangle *t)
+{
+    unsigned long rd = SENTINEL;
+    __asm__ volatile(".insn r 0x7B, 7, 2, %0, %1, %2" : "+r"(rd) : "r"(n), "r"(t) : "memory");
     return rd;
 }
 
@@ -80,6 +95,26 @@ int main(void)
     rd = trace(nodes, triangles);
     expect_unchanged("unmapped triangle", rd);
     printf("unmapped triangle at %#lx\n", (unsigned long)((uintptr_t)triangles + 36ul * past));
+
+    /* rttraceq.s: the hit in child 0; 4-byte aligned nodes; child 1 an inner node past the end of RAM */
+    start();
+    rd = traceq(qnodes, triangles);
+    report("traceq");
+    t = rti2_get_t_max();
+    memcpy(&t_bits, &t, sizeof t_bits);
+    printf("traceq rd %lu t_max %08lx primitive %lu\n", rd, (unsigned long)t_bits, (unsigned long)rti2_get_primitive());
+
+    start();
+    rd = traceq((const rtitrace_qnode *)((uintptr_t)qnodes + 2), triangles);
+    expect_unchanged("misaligned qnodes", rd);
+    printf("misaligned qnodes at %#lx\n", (unsigned long)(uintptr_t)qnodes + 2);
+
+    past = (RAM_END - (uint32_t)(uintptr_t)qnodes) / 36 + 1;
+    qnodes[0].word[8] = QNODE_CHILD(past, 0);
+    start();
+    rd = traceq(qnodes, triangles);
+    expect_unchanged("unmapped qnode", rd);
+    printf("unmapped qnode at %#lx\n", (unsigned long)((uintptr_t)qnodes + 36ul * past));
 
     XRTITRACE_RESERVED_WORDS
     return 0;
