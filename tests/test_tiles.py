@@ -41,7 +41,7 @@ def test_row_ranges_cover_the_image_in_near_equal_parts():
         tiles.row_ranges(7, 0)
 
 
-@pytest.mark.parametrize("variant", ["sw_best", "rti", "rtibvh"])
+@pytest.mark.parametrize("variant", ["sw_best", "rti", "rtibvh", "rtitrace"])
 def test_tiles_add_up_to_the_whole_frame_on_the_ri5cy_model(bunny, variant):
     """Pixels, the program's counters, the plugin's exit counts, and the in-Spike model's cycles, per
     timing class and per part: each the sum of the tiles' (the frame window is render_row)."""
