@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Build llvm-mc, llvm-objdump and llvm-readobj 19.1.7 with the XRti patch series
-# (0001 XRti, 0002 XRtiBvh) and
+# (0001 XRti, 0002 XRtiBvh, 0003 XRtiTrace) and
 # print their bin directory on the last line of stdout.
 #
 #   build.sh           build (or reuse) the patched tools

@@ -1,4 +1,5 @@
-"""LLVM 19.1.7 MC with the XRti patch series (llvm-patch/): XRti (Xrti 1.0) and XRtiBvh (Xrti 2).
+"""LLVM 19.1.7 MC with the XRti patch series (llvm-patch/): XRti (Xrti 1.0), XRtiBvh (Xrti 2) and
+XRtiTrace (the trace family).
 
 Expected words, operand forms and selector ranges come from xrti.isa.spec, never from the tools
 under test. The tools are built (or reused from the cache) by llvm-patch/build.sh.
@@ -22,12 +23,13 @@ PATCH_DIR = ROOT / "llvm-patch"
 BUILD_SH = PATCH_DIR / "build.sh"
 STOCK_MC = Path("/usr/lib/llvm-19/bin/llvm-mc")   # Debian's unpatched 19.1.7
 TRIPLES = ["riscv32", "riscv64"]
-FAMILIES = ("xrti", "xrtibvh")  # the families the patch covers (not yet xrtitrace)
+FAMILIES = spec.extensions()  # the series covers every family of the spec
 # Each family's feature description, as the patches define it (RISCVFeatures.td).
 FEATURE = {"xrti": "'XRti' (Ray-Triangle Intersection)",
-           "xrtibvh": "'XRtiBvh' (Ray State, BVH Node and Triangle Tests)"}
+           "xrtibvh": "'XRtiBvh' (Ray State, BVH Node and Triangle Tests)",
+           "xrtitrace": "'XRtiTrace' (BVH2 Ray Traversal)"}
 # The lit tests each family's patch creates.
-LIT_TESTS = {"xrti": "xrti", "xrtibvh": "xrtibvh"}
+LIT_TESTS = {"xrti": "xrti", "xrtibvh": "xrtibvh", "xrtitrace": "xrtitrace"}
 
 
 # "       8: 0010257b     \trtiget.s\tfa0, 1"
@@ -37,6 +39,18 @@ DIAG = re.compile(r"^<stdin>:(\d+):(\d+): error: (.*)$", re.M)
 
 
 # ---------------------------------------------------------------- helpers
+
+def enabled_by(extension: str) -> list[str]:
+    """The families +<extension> enables: those it requires (spec/xrti.toml `requires`: xrtitrace
+    needs xrtibvh), which its LLVM feature implies, then itself."""
+    requires = [] if extension == FAMILIES[0] else spec.family(extension).get("requires", [])
+    return [*(e for r in requires if r in FAMILIES for e in enabled_by(r)), extension]
+
+
+def decode_enabled(word: int, extension: str):
+    """The spec's reading of a word with +<extension>, and the families it implies, enabled."""
+    return next(filter(None, (decode(word, e) for e in enabled_by(extension))), None)
+
 
 def text(ins, fields: dict, numeric: bool = False) -> str:
     """llvm-mc's rendering: mnemonic, a space, operands joined by ', '."""
@@ -160,11 +174,14 @@ def test_every_form_encodes_as_the_spec(mc, triple, numeric, extension):
 
 
 @pytest.mark.slow
-def test_zero_offset_memory_operands(mc):
+@pytest.mark.parametrize("extension", [e for e in FAMILIES
+                                       if any(o["kind"] == "mem" for i in spec.instructions(e).values()
+                                              for o in i.operands)])
+def test_zero_offset_memory_operands(mc, extension):
     """0(a0) is accepted for (a0), as for lr.w."""
-    for ins, fields in list(cases("xrtibvh"))[::101]:
+    for ins, fields in list(cases(extension))[::101]:
         line = text(ins, fields).replace("(", "0(")
-        assert mc_encodings(mc, "riscv64", [line], "+xrtibvh") == [ins.encode(**fields)], line
+        assert mc_encodings(mc, "riscv64", [line], f"+{extension}") == [ins.encode(**fields)], line
 
 
 @pytest.mark.slow
@@ -186,8 +203,8 @@ def test_object_round_trip(mc, objdump, tmp_path, triple, extension):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("triple", TRIPLES)
-def test_both_families_together(mc, objdump, tmp_path, triple):
-    """XRti and XRtiBvh share custom-3 without overlapping: one object holds both."""
+def test_all_families_together(mc, objdump, tmp_path, triple):
+    """The families share custom-3 without overlapping: one object holds them all."""
     forms = [c for e in FAMILIES for c in list(cases(e))[::97]]
     mattr = ",".join(f"+{e}" for e in FAMILIES)
     obj = assemble(mc, tmp_path, triple, "\n".join(text(i, f) for i, f in forms) + "\n", f"-mattr={mattr}")
@@ -200,7 +217,8 @@ def test_both_families_together(mc, objdump, tmp_path, triple):
 @pytest.mark.parametrize("extension", FAMILIES)
 @pytest.mark.parametrize("triple", TRIPLES)
 def test_insn_object_disassembles_to_mnemonics(mc, objdump, tmp_path, triple, extension):
-    """Every legal form and the reserved words around them, as .insn lines."""
+    """Every legal form and the reserved words around them, as .insn lines (a word of a family
+    the feature implies shows as that family's instruction)."""
     words = [ins.encode(**f) for ins, f in cases(extension)] + reserved_neighbours(extension)
     source = "\n".join(insn_r(w, extension) for w in words) + "\n"
     # What stock clang's integrated assembler does with the headers' .insn lines.
@@ -208,7 +226,7 @@ def test_insn_object_disassembles_to_mnemonics(mc, objdump, tmp_path, triple, ex
     rows = disassemble(objdump, obj, f"--mattr=+{extension}")
     assert [w for w, _ in rows] == words
     for word, shown in rows:
-        expected = decode(word, extension)
+        expected = decode_enabled(word, extension)
         assert shown == (text(*expected) if expected else "<unknown>"), hex(word)
     # Without the feature none of them is decoded.
     assert {t for _, t in disassemble(objdump, obj)} == {"<unknown>"}
@@ -218,7 +236,8 @@ def test_insn_object_disassembles_to_mnemonics(mc, objdump, tmp_path, triple, ex
 @pytest.mark.parametrize("extension", FAMILIES)
 def test_arch_attribute_enables_decoding(mc, objdump, tmp_path, extension):
     forms = list(cases(extension))[::7]
-    source = (f'.attribute arch, "rv64i2p1_f2p2_zicsr2p0_{extension}1p0"\n'
+    tokens = "_".join(f"{e}1p0" for e in enabled_by(extension))
+    source = (f'.attribute arch, "rv64i2p1_f2p2_zicsr2p0_{tokens}"\n'
               + "\n".join(text(i, f) for i, f in forms) + "\n")
     obj = assemble(mc, tmp_path, "riscv64", source)
     assert disassemble(objdump, obj) == [(i.encode(**f), text(i, f)) for i, f in forms]
@@ -235,16 +254,32 @@ def test_option_arch(mc, extension):
     assert r.returncode != 0
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("extension", [e for e in FAMILIES if len(enabled_by(e)) > 1])
+@pytest.mark.parametrize("triple", TRIPLES)
+def test_implies_the_required_families(mc, bindir, tmp_path, triple, extension):
+    """+xrtitrace alone assembles xrtibvh's instructions too, and the object's Tag_RISCV_arch
+    names every family it enables."""
+    forms = [c for e in enabled_by(extension) for c in list(cases(e))[::53]]
+    words = mc_encodings(mc, triple, [text(i, f) for i, f in forms], f"+{extension}")
+    assert words == [i.encode(**f) for i, f in forms]
+    obj = assemble(mc, tmp_path, triple, "\n".join(text(i, f) for i, f in forms) + "\n", f"-mattr=+{extension}")
+    attributes = run([bindir / "llvm-readobj", "--arch-specific", obj], check=True).stdout
+    arch = re.search(r'Value: (rv\S+)', attributes)[1]
+    families = [t.removesuffix("1p0") for t in arch.split("_") if t.startswith("x")]
+    assert families == sorted(enabled_by(extension)), arch
+
+
 # ---------------------------------------------------------------- (c) diagnostics
 
 @pytest.mark.slow
 @pytest.mark.parametrize("extension", FAMILIES)
 @pytest.mark.parametrize("triple", TRIPLES)
 def test_requires_the_extension(mc, triple, extension):
-    """Enabling F, or the other family, does not enable a family."""
+    """Enabling F, or the other families (those that do not imply it), does not enable a family."""
     forms = list(cases(extension))[::5]
     lines = [text(i, f) for i, f in forms]
-    others = "".join(f",+{e}" for e in FAMILIES if e != extension)
+    others = "".join(f",+{e}" for e in FAMILIES if extension not in enabled_by(e))
     assert diagnostics(mc, triple, lines, f"-mattr=+f{others}") == {
         n: (1, f"instruction requires the following: {FEATURE[extension]}") for n in range(1, len(lines) + 1)}
 
@@ -365,7 +400,7 @@ def test_disassembler_lit_test_words_are_reserved(extension):
         m = re.fullmatch(r"\[((?:0x[0-9a-f]{2},?){4})\]", line.strip())
         if m:
             words.append(int.from_bytes(bytes(int(b, 16) for b in m[1].split(",")), "little"))
-    assert words and all(decode(w, extension) is None for w in words)
+    assert words and all(decode_enabled(w, extension) is None for w in words)
     for ins in spec.instructions(extension).values():
         assert any(spec.field_value(w, "opcode") == spec.field_value(ins.match, "opcode")
                    and spec.field_value(w, "funct3") == spec.field_value(ins.match, "funct3") for w in words), ins
