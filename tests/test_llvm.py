@@ -263,7 +263,8 @@ def test_implies_the_required_families(mc, bindir, tmp_path, triple, extension):
     forms = [c for e in enabled_by(extension) for c in list(cases(e))[::53]]
     words = mc_encodings(mc, triple, [text(i, f) for i, f in forms], f"+{extension}")
     assert words == [i.encode(**f) for i, f in forms]
-    obj = assemble(mc, tmp_path, triple, "\n".join(text(i, f) for i, f in forms) + "\n", f"-mattr=+{extension}")
+    obj = assemble(mc, tmp_path, triple, "\n".join(text(i, f) for i, f in forms) + "\n", f"-mattr=+{extension}",
+                   "-riscv-add-build-attributes")
     attributes = run([bindir / "llvm-readobj", "--arch-specific", obj], check=True).stdout
     arch = re.search(r'Value: (rv\S+)', attributes)[1]
     families = [t.removesuffix("1p0") for t in arch.split("_") if t.startswith("x")]
