@@ -23,4 +23,22 @@ void write_x_register(processor_t* p, uint64_t reg, reg_t value, bool logged);
 // Traps as illegal an RV32E/RV64E register number >= 16.
 void require_register(insn_t insn, uint64_t reg, bool rve);
 
+// An instruction's decode-table entry. Spike keeps an execute function for each of {fast, logged} x
+// {RV32I, RV64I, RV32E, RV64E}; ours depend only on LOGGED and RVE (XLEN is read at run time), so
+// INSTRUCTION::execute<LOGGED, RVE> gives all eight.
+template <typename INSTRUCTION>
+insn_desc_t describe(uint32_t match, uint32_t mask) {
+  using I = INSTRUCTION;
+  return {match,
+          mask,
+          I::template execute<false, false>,
+          I::template execute<false, false>,
+          I::template execute<false, true>,
+          I::template execute<false, true>,
+          I::template execute<true, false>,
+          I::template execute<true, false>,
+          I::template execute<true, true>,
+          I::template execute<true, true>};
+}
+
 }  // namespace xrti_plugin

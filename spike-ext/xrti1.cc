@@ -83,20 +83,20 @@ reg_t execute(processor_t* p, insn_t insn, reg_t pc) {
 }
 
 template <op OP, rti_variant V>
-insn_desc_t describe(uint32_t match, uint32_t mask) {
-  return {match, mask,
-          execute<OP, V, false, false>, execute<OP, V, false, false>, execute<OP, V, false, true>, execute<OP, V, false, true>,
-          execute<OP, V, true, false>, execute<OP, V, true, false>, execute<OP, V, true, true>, execute<OP, V, true, true>};
-}
+struct instruction {  // for describe (plugin.h)
+  template <bool LOGGED, bool RVE>
+  static constexpr insn_func_t execute = ::execute<OP, V, LOGGED, RVE>;
+};
 
 template <rti_variant V>
 std::vector<insn_desc_t> instructions_of() {
   if constexpr (rtl_encoded(V))
-    return {describe<op::rtl_rtild, V>(MATCH_RTL_RTILD_S, MASK_RTL_RTILD_S),
-            describe<op::rtl_rti, V>(MATCH_RTL_RTI_S, MASK_RTL_RTI_S)};
+    return {describe<instruction<op::rtl_rtild, V>>(MATCH_RTL_RTILD_S, MASK_RTL_RTILD_S),
+            describe<instruction<op::rtl_rti, V>>(MATCH_RTL_RTI_S, MASK_RTL_RTI_S)};
   else
-    return {describe<op::rtild, V>(MATCH_RTILD_S, MASK_RTILD_S), describe<op::rti, V>(MATCH_RTI_S, MASK_RTI_S),
-            describe<op::rtiget, V>(MATCH_RTIGET_S, MASK_RTIGET_S)};
+    return {describe<instruction<op::rtild, V>>(MATCH_RTILD_S, MASK_RTILD_S),
+            describe<instruction<op::rti, V>>(MATCH_RTI_S, MASK_RTI_S),
+            describe<instruction<op::rtiget, V>>(MATCH_RTIGET_S, MASK_RTIGET_S)};
 }
 
 // ---- disassembly ----

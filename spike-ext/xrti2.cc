@@ -117,11 +117,10 @@ reg_t execute(processor_t* p, insn_t insn, reg_t pc) {
 }
 
 template <op OP>
-insn_desc_t describe(uint32_t match, uint32_t mask) {
-  return {match, mask,
-          execute<OP, false, false>, execute<OP, false, false>, execute<OP, false, true>, execute<OP, false, true>,
-          execute<OP, true, false>, execute<OP, true, false>, execute<OP, true, true>, execute<OP, true, true>};
-}
+struct instruction {  // for describe (plugin.h)
+  template <bool LOGGED, bool RVE>
+  static constexpr insn_func_t execute = xrti2::execute<OP, LOGGED, RVE>;
+};
 
 }  // namespace
 
@@ -131,10 +130,10 @@ std::vector<insn_desc_t> hart_t::get_instructions(const processor_t& proc) {
   hart = proc.get_id();
   if (by_hart.size() <= unsigned(hart)) by_hart.resize(hart + 1);
   by_hart[hart] = this;
-  return {describe<op::ray>(MATCH_RTRAY_S, MASK_RTRAY_S),        describe<op::save>(MATCH_RTSAVE, MASK_RTSAVE),
-          describe<op::restore>(MATCH_RTRESTORE, MASK_RTRESTORE), describe<op::node>(MATCH_RTNODE_S, MASK_RTNODE_S),
-          describe<op::tri>(MATCH_RTTRI_S, MASK_RTTRI_S),         describe<op::any>(MATCH_RTANY_S, MASK_RTANY_S),
-          describe<op::getf>(MATCH_RTGETF_S, MASK_RTGETF_S),      describe<op::getx>(MATCH_RTGETX, MASK_RTGETX)};
+  return {describe<instruction<op::ray>>(MATCH_RTRAY_S, MASK_RTRAY_S),        describe<instruction<op::save>>(MATCH_RTSAVE, MASK_RTSAVE),
+          describe<instruction<op::restore>>(MATCH_RTRESTORE, MASK_RTRESTORE), describe<instruction<op::node>>(MATCH_RTNODE_S, MASK_RTNODE_S),
+          describe<instruction<op::tri>>(MATCH_RTTRI_S, MASK_RTTRI_S),         describe<instruction<op::any>>(MATCH_RTANY_S, MASK_RTANY_S),
+          describe<instruction<op::getf>>(MATCH_RTGETF_S, MASK_RTGETF_S),      describe<instruction<op::getx>>(MATCH_RTGETX, MASK_RTGETX)};
 }
 
 std::vector<disasm_insn_t*> hart_t::get_disasms(const processor_t*) {

@@ -87,18 +87,17 @@ reg_t execute(processor_t* p, insn_t insn, reg_t pc) {
 }
 
 template <op OP>
-insn_desc_t describe(uint32_t match, uint32_t mask) {
-  return {match, mask,
-          execute<OP, false, false>, execute<OP, false, false>, execute<OP, false, true>, execute<OP, false, true>,
-          execute<OP, true, false>, execute<OP, true, false>, execute<OP, true, true>, execute<OP, true, true>};
-}
+struct instruction {  // for describe (plugin.h)
+  template <bool LOGGED, bool RVE>
+  static constexpr insn_func_t execute = xrtitrace::execute<OP, LOGGED, RVE>;
+};
 
 }  // namespace
 
 std::vector<insn_desc_t> hart_t::get_instructions(const processor_t& proc) {
   hart = proc.get_id();
-  return {describe<op::trace>(MATCH_RTTRACE_S, MASK_RTTRACE_S), describe<op::occ>(MATCH_RTOCC_S, MASK_RTOCC_S),
-          describe<op::traceq>(MATCH_RTTRACEQ_S, MASK_RTTRACEQ_S), describe<op::occq>(MATCH_RTOCCQ_S, MASK_RTOCCQ_S)};
+  return {describe<instruction<op::trace>>(MATCH_RTTRACE_S, MASK_RTTRACE_S), describe<instruction<op::occ>>(MATCH_RTOCC_S, MASK_RTOCC_S),
+          describe<instruction<op::traceq>>(MATCH_RTTRACEQ_S, MASK_RTTRACEQ_S), describe<instruction<op::occq>>(MATCH_RTOCCQ_S, MASK_RTOCCQ_S)};
 }
 
 std::vector<disasm_insn_t*> hart_t::get_disasms(const processor_t*) {
