@@ -2,6 +2,9 @@
 # scripts/setup.sh installs what this needs; ./demo and ./test call it first.
 PYTHON ?= .venv/bin/python
 BUILD ?= build
+# Absolute, however it was given: the plugin's .d files name their targets by it, so a make started
+# with BUILD=build and one with BUILD=$(CURDIR)/build (tests/conftest.py) must see the same names.
+override BUILD := $(abspath $(BUILD))
 SPIKE_DATA := $(shell $(PYTHON) -c 'from xrti.paths import spike_data; print(spike_data())' 2>/dev/null)
 
 CORE_SRC := $(wildcard core/*.c)
