@@ -130,10 +130,14 @@ std::vector<insn_desc_t> hart_t::get_instructions(const processor_t& proc) {
   hart = proc.get_id();
   if (by_hart.size() <= unsigned(hart)) by_hart.resize(hart + 1);
   by_hart[hart] = this;
-  return {describe<instruction<op::ray>>(MATCH_RTRAY_S, MASK_RTRAY_S),        describe<instruction<op::save>>(MATCH_RTSAVE, MASK_RTSAVE),
-          describe<instruction<op::restore>>(MATCH_RTRESTORE, MASK_RTRESTORE), describe<instruction<op::node>>(MATCH_RTNODE_S, MASK_RTNODE_S),
-          describe<instruction<op::tri>>(MATCH_RTTRI_S, MASK_RTTRI_S),         describe<instruction<op::any>>(MATCH_RTANY_S, MASK_RTANY_S),
-          describe<instruction<op::getf>>(MATCH_RTGETF_S, MASK_RTGETF_S),      describe<instruction<op::getx>>(MATCH_RTGETX, MASK_RTGETX)};
+  return {describe<instruction<op::ray>>(MATCH_RTRAY_S, MASK_RTRAY_S),
+          describe<instruction<op::save>>(MATCH_RTSAVE, MASK_RTSAVE),
+          describe<instruction<op::restore>>(MATCH_RTRESTORE, MASK_RTRESTORE),
+          describe<instruction<op::node>>(MATCH_RTNODE_S, MASK_RTNODE_S),
+          describe<instruction<op::tri>>(MATCH_RTTRI_S, MASK_RTTRI_S),
+          describe<instruction<op::any>>(MATCH_RTANY_S, MASK_RTANY_S),
+          describe<instruction<op::getf>>(MATCH_RTGETF_S, MASK_RTGETF_S),
+          describe<instruction<op::getx>>(MATCH_RTGETX, MASK_RTGETX)};
 }
 
 std::vector<disasm_insn_t*> hart_t::get_disasms(const processor_t*) {

@@ -96,8 +96,10 @@ struct instruction {  // for describe (plugin.h)
 
 std::vector<insn_desc_t> hart_t::get_instructions(const processor_t& proc) {
   hart = proc.get_id();
-  return {describe<instruction<op::trace>>(MATCH_RTTRACE_S, MASK_RTTRACE_S), describe<instruction<op::occ>>(MATCH_RTOCC_S, MASK_RTOCC_S),
-          describe<instruction<op::traceq>>(MATCH_RTTRACEQ_S, MASK_RTTRACEQ_S), describe<instruction<op::occq>>(MATCH_RTOCCQ_S, MASK_RTOCCQ_S)};
+  return {describe<instruction<op::trace>>(MATCH_RTTRACE_S, MASK_RTTRACE_S),
+          describe<instruction<op::occ>>(MATCH_RTOCC_S, MASK_RTOCC_S),
+          describe<instruction<op::traceq>>(MATCH_RTTRACEQ_S, MASK_RTTRACEQ_S),
+          describe<instruction<op::occq>>(MATCH_RTOCCQ_S, MASK_RTOCCQ_S)};
 }
 
 std::vector<disasm_insn_t*> hart_t::get_disasms(const processor_t*) {
