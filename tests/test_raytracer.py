@@ -174,6 +174,31 @@ def test_render_command_writes_the_report(tmp_path):
         assert (tmp_path / name).stat().st_size > 0
 
 
+def test_render_runs_every_frame_under_the_callers_cycle_table(tmp_path, monkeypatch):
+    """$RTI_CYCLES reaches every frame, in this process or in a pool worker: a 4-port trace unit's table
+    (`rti dse --emit-cycles`) makes rtitrace's frame faster and leaves the software's alone, and the
+    report names the table."""
+    from xrti import cli
+
+    table = tmp_path / "four-ports.csv"
+    assert cli.main(["dse", "--emit-cycles", str(table), "--design",
+                     "rtitrace:free:FMA4x1p:DIV3x12i:CMP4x1p:MEM4x1p"]) == 0
+
+    def render(out, *extra):
+        assert render_cli.main(["cornell", "--size", "8", "--variants", "sw_best,rtitrace", "--out", str(out),
+                                "--quiet", *extra]) == 0
+        (summary,) = out.glob("*.md")  # the report
+        return {r["variant"]: r["cycles"] for r in json.loads((out / "report.json").read_text())}, summary.read_text()
+
+    spec_cycles, spec_summary = render(tmp_path / "spec")
+    monkeypatch.setenv("RTI_CYCLES", str(table))
+    four_ports, four_ports_summary = render(tmp_path / "four-ports", "--jobs", "2")
+    assert four_ports["sw_best"] == spec_cycles["sw_best"]
+    assert four_ports["rtitrace"] < spec_cycles["rtitrace"]
+    assert "figures: spec/cycles.csv." in spec_summary
+    assert f"figures: $RTI_CYCLES = {table}." in four_ports_summary
+
+
 def test_amdahl():
     assert amdahl(0.15, 5) == pytest.approx(1.136, abs=1e-3)  # docs/robustness.md §6
     assert amdahl(0.3, 5) == pytest.approx(1.316, abs=1e-3)

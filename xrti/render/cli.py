@@ -42,6 +42,7 @@ from xrti.render.reference import reference_render
 from xrti.render.report import (CYCLE_MODELS, Measured, Row, add_speedups, frame_cycles, leaf_cycles, make_row,
                                 write_reports)
 from xrti.render.scene import build_scene
+from xrti.timing import table
 
 
 def isa_name(variant: str, xlen: str) -> str:
@@ -50,7 +51,7 @@ def isa_name(variant: str, xlen: str) -> str:
 
 
 def detailed_frame(variant: str, scene_path: Path, size, workdir: Path, xlen: str, quiet: bool,
-                   rows: tuple[int, int] | None = None) -> tuple[Frame, Measured]:
+                   rows: tuple[int, int] | None = None, cycles_table: Path | None = None) -> tuple[Frame, Measured]:
     """The measured build's frame (or its tile `rows`) on the in-Spike RI5CY model (spike-ext/ri5cy): one
     Spike run gives the image, the frame's cycles (the render_row() calls) and the cycles per function
     (the parts)."""
@@ -58,7 +59,7 @@ def detailed_frame(variant: str, scene_path: Path, size, workdir: Path, xlen: st
 
     image = workdir / f"{variant}-spike.img"
     run = timed_run(elf(variant, xlen=xlen), variant=ISA_OF[variant], xlen=xlen, window="render_row",
-                    args=program_args(scene_path, image, rows), progress=not quiet)
+                    args=program_args(scene_path, image, rows), cycles_table=cycles_table, progress=not quiet)
     counters = counters_line(run.stdout)
     if run.partial or counters is None:
         raise RuntimeError(f"{variant}: the frame on the RI5CY model failed or stopped early "
@@ -74,7 +75,8 @@ def detailed_frame(variant: str, scene_path: Path, size, workdir: Path, xlen: st
 
 
 def modelled_cycles(model: str, variant: str, scene_path: Path, frame: Frame, counts: Frame, workdir: Path,
-                    xlen: str, quiet: bool, rows: tuple[int, int] | None = None) -> Measured:
+                    xlen: str, quiet: bool, rows: tuple[int, int] | None = None,
+                    cycles_table: Path | None = None) -> Measured:
     """The frame under the counted or fast model; counts is the counting build's run of it."""
     if model == "counted":
         return Measured(model, isa_name(variant, xlen), frame_cycles(frame.counters), leaf_cycles(counts.counters),
@@ -83,7 +85,7 @@ def modelled_cycles(model: str, variant: str, scene_path: Path, frame: Frame, co
 
     def window(function):
         summary = cycles.measure(elf(variant, xlen=xlen), mode=model, variant=ISA_OF[variant], xlen=xlen,
-                                 window=function, progress=not quiet,
+                                 window=function, cycles_table=cycles_table, progress=not quiet,
                                  args=program_args(scene_path, workdir / f"{variant}-cycles.img", rows))
         return summary["modes"][model]
 
@@ -124,6 +126,7 @@ class VariantJob:
     xlen: str
     quiet: bool  # no per-row progress (the job layer shows progress per job)
     rows: tuple[int, int] | None = None  # a tile: (first row, row count); None: the whole frame
+    cycle_table: str | None = None  # the cycle figures' text (render_scenes ships its own); None: the worker's
 
 
 @dataclass
@@ -141,19 +144,25 @@ def run_variant(job: VariantJob) -> VariantRun:
         workdir = Path(tmp)
         scene_path = workdir / f"{job.label}.scene"
         scene_path.write_bytes(job.scene_image)
+        cycles_table = None
+        if job.cycle_table is not None:
+            cycles_table = workdir / "cycles.csv"
+            cycles_table.write_text(job.cycle_table)
         if job.cycle_model == "detailed":
             frame, measured = detailed_frame(job.variant, scene_path, job.size, workdir, job.xlen, job.quiet,
-                                             job.rows)
+                                             job.rows, cycles_table)
         else:
             update, close = _progress_bar(f"{job.label} {job.variant}", job.quiet)
-            frame = render_frame(scene_path, job.size, job.variant, "spike", workdir, update, job.xlen, job.rows)
+            frame = render_frame(scene_path, job.size, job.variant, "spike", workdir, update, job.xlen, job.rows,
+                                 cycles_table)
             close()
         update, close = _progress_bar(f"{job.label} {job.variant} counts", job.quiet)
-        counts = render_frame(scene_path, job.size, job.variant, "profile", workdir, update, job.xlen, job.rows)
+        counts = render_frame(scene_path, job.size, job.variant, "profile", workdir, update, job.xlen, job.rows,
+                              cycles_table)
         close()
         if job.cycle_model != "detailed":
             measured = modelled_cycles(job.cycle_model, job.variant, scene_path, frame, counts, workdir, job.xlen,
-                                       job.quiet, job.rows)
+                                       job.quiet, job.rows, cycles_table)
         host_equal = (same_bits(frame, render_frame(scene_path, job.size, job.variant, "host", workdir,
                                                     rows=job.rows))
                       if job.host_check else None)
@@ -194,8 +203,9 @@ def render_scenes(names, size: int, variants, out: Path, cycle_model: str = "det
     serial = workers == 1 and not scheduler
     ranges = {label: tiling.row_ranges(scene.size[1], tiles) if tiles > 1 else [None]
               for label, (scene, _, _) in prepared.items()}
+    cycle_table = table.path().read_text()  # the workers run under this process's table, wherever they are
     job_list = [VariantJob(label, scene.to_bytes(), scene.size, variant, cycle_model, host_check, xlen,
-                           quiet or not serial, rows)
+                           quiet or not serial, rows, cycle_table)
                 for label, (scene, _, _) in prepared.items() for variant in variants for rows in ranges[label]]
     names = [f"{j.label} {j.variant}" + (f" rows {j.rows[0]}-{sum(j.rows) - 1}" if j.rows else "") for j in job_list]
     tile_runs = iter(parallel.run(run_variant, job_list, workers=workers, scheduler=scheduler, label="frames",

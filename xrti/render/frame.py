@@ -65,12 +65,13 @@ def parse_counters(line: str) -> dict:
     return {key: int(value) for key, value in re.findall(r"(\w+)=(\d+)", line)}
 
 
-def run_program(command: list[str], image_path: Path, size: tuple[int, int], progress=None) -> Frame:
+def run_program(command: list[str], image_path: Path, size: tuple[int, int], progress=None,
+                cycles_table: Path | None = None) -> Frame:
     """Runs one frame; `progress(row, rows)` is called for each "row" line the program prints."""
     start = time.monotonic()
     stats = image_path.with_suffix(".stats.json")
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=spike.environment(stats))
+                            env=spike.environment(stats, cycles_table=cycles_table))
     counters, output = None, []
     for line in proc.stdout:
         output.append(line)
@@ -104,10 +105,10 @@ def read_frame(image_path: Path, size: tuple[int, int], counters: dict, wall_s: 
 
 
 def render_frame(scene_path: Path, size, variant: str, where: str, workdir: Path, progress=None,
-                 xlen: str = "rv32", rows: tuple[int, int] | None = None) -> Frame:
+                 xlen: str = "rv32", rows: tuple[int, int] | None = None, cycles_table: Path | None = None) -> Frame:
     """where: 'spike' (the measured build), 'profile' (Spike, the counting build) or 'host'; rows: a
     tile (first row, row count) of the frame of `size`."""
     image = workdir / f"{variant}-{where}.img"
     command = ([str(host_program(variant)), *map(str, program_args(scene_path, image, rows))] if where == "host"
                else spike_command(variant, scene_path, image, profile=where == "profile", xlen=xlen, rows=rows))
-    return run_program(command, image, tile_size(size, rows), progress)
+    return run_program(command, image, tile_size(size, rows), progress, cycles_table)

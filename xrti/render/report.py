@@ -8,9 +8,11 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from xrti.energy.frame import energy_section
+from xrti.paths import CYCLES
 from xrti.render.frame import SOFTWARE, Frame
 from xrti.render.parts import PARTS, shares
 from xrti.render.scene import Scene
+from xrti.timing import table
 
 
 def frame_cycles(c: dict) -> int:
@@ -174,6 +176,12 @@ reference in a channel; cracks: misses where the reference and its 4 neighbours 
 """
 
 
+def cycle_table_name() -> str:
+    """The cycle table the frames ran under: spec/cycles.csv, or $RTI_CYCLES (xrti.sim.spike.environment)."""
+    path = table.path()
+    return "spec/cycles.csv" if path.resolve() == CYCLES.resolve() else f"$RTI_CYCLES = {path}"
+
+
 def write_reports(out: Path, rows: list[Row], cycle_model: str) -> str:
     with open(out / "report.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(asdict(rows[0])))
@@ -184,6 +192,7 @@ def write_reports(out: Path, rows: list[Row], cycle_model: str) -> str:
     text = "".join(scene_summary([r for r in rows if r.scene == s]) + "\n"
                    + markdown_table([r for r in rows if r.scene == s]) + "\n\n" for s in scenes)
     isas = ", ".join(dict.fromkeys(r.isa for r in rows))
-    text += ACCELERATED + f"Cycles ({cycle_model}, {isas}): {CYCLE_MODELS[cycle_model]}.\n" + energy_section(out, rows)
+    text += (ACCELERATED + f"Cycles ({cycle_model}, {isas}): {CYCLE_MODELS[cycle_model]}. The accelerators' "
+             f"figures: {cycle_table_name()}.\n" + energy_section(out, rows))
     (out / "report.md").write_text(text)
     return text

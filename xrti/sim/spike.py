@@ -62,11 +62,15 @@ def command(elf, variant: str = "rti", xlen: str | None = None, enable: str = "i
 
 
 def environment(stats: Path | None = None, trace: Path | None = None, cycles_table: Path | None = None) -> dict:
+    """Spike's environment: the run's own statistics and trace files, and the cycle table: the one given,
+    else the caller's $RTI_CYCLES, so the plugin charges what xrti.timing.table (and the energy model) reads."""
     env = dict(os.environ)
-    for name, value in (("RTI_STATS", stats), ("RTI_TRACE", trace), ("RTI_CYCLES", cycles_table)):
+    for name, value in (("RTI_STATS", stats), ("RTI_TRACE", trace)):
         env.pop(name, None)
         if value is not None:
             env[name] = str(value)
+    if cycles_table is not None:
+        env["RTI_CYCLES"] = str(cycles_table)
     return env
 
 
