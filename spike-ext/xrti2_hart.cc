@@ -51,7 +51,6 @@ unsigned hart_t::count_triangle(unsigned form, const xrti2_triangle_result& r) {
 std::string hart_t::statistics_json() const {
   if (hart < 0) return "";  // never attached to a hart
   std::ostringstream out;
-  uint64_t total = 0;
   out << "{\"hart\": " << hart << ", \"variant\": \"" << EXTENSION << "\"";
   for (unsigned o = 0; o < OPS; o++) out << ", \"" << mnemonics[o] << "\": " << stats.executed[o];
   out << ", \"node_children_hit\": " << stats.node_children_hit << ", \"fp64_fallbacks\": " << stats.fp64_fallbacks
@@ -63,11 +62,8 @@ std::string hart_t::statistics_json() const {
     out << "}";
   }
   out << "}, \"cycles\": {";
-  for (unsigned o = 0; o < OPS; o++) {
-    out << "\"" << mnemonics[o] << "\": " << stats.cycles[o] << ", ";
-    total += stats.cycles[o];
-  }
-  out << "\"total\": " << total << "}}";
+  for (unsigned o = 0; o < OPS; o++) out << "\"" << mnemonics[o] << "\": " << stats.cycles[o] << ", ";
+  out << "\"total\": " << stats.accelerator_cycles << "}}";  // the sum of cycles[]: count() adds to both
   return out.str();
 }
 

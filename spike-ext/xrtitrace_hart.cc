@@ -77,12 +77,8 @@ std::string hart_t::statistics_json() const {
     for (unsigned e = 0; e < XRTI2_TRI_EXITS; e++)
       out << ", \"" << TRIANGLE_FORMS[form] << ":" << xrti2_triangle_exit_name(e) << "\": " << stats.triangle_exits[form][e];
   out << "}, \"max_depth\": " << stats.max_depth << ", \"cycles\": {";
-  uint64_t total = 0;
-  for (unsigned o = 0; o < OPS; o++) {
-    out << "\"" << mnemonics[o] << "\": " << stats.cycles[o] << ", ";
-    total += stats.cycles[o];
-  }
-  out << "\"total\": " << total << "}}";
+  for (unsigned o = 0; o < OPS; o++) out << "\"" << mnemonics[o] << "\": " << stats.cycles[o] << ", ";
+  out << "\"total\": " << stats.accelerator_cycles << "}}";  // the sum of cycles[]: count() adds to both
   return out.str();
 }
 
