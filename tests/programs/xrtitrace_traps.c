@@ -45,6 +45,16 @@ static unsigned long traceq(const rtitrace_qnode *n, const rti_triangle *t)
     return rd;
 }
 
+/* A walk that completed: its trap report, rd and the hit it recorded. */
+static void report_hit(const char *what, unsigned long rd)
+{
+    report(what);
+    float t = rti2_get_t_max();
+    uint32_t t_bits;
+    memcpy(&t_bits, &t, sizeof t_bits);
+    printf("%s rd %lu t_max %08lx primitive %lu\n", what, rd, (unsigned long)t_bits, (unsigned long)rti2_get_primitive());
+}
+
 static void expect_unchanged(const char *what, unsigned long rd)
 {
     rti2_save(&now);
@@ -63,11 +73,7 @@ int main(void)
 {
     start();
     unsigned long rd = trace(nodes, triangles);
-    report("trace");
-    float t = rti2_get_t_max();
-    uint32_t t_bits;
-    memcpy(&t_bits, &t, sizeof t_bits);
-    printf("trace rd %lu t_max %08lx primitive %lu\n", rd, (unsigned long)t_bits, (unsigned long)rti2_get_primitive());
+    report_hit("trace", rd);
 
     start();
     rd = trace((const rti2_node *)((uintptr_t)nodes + 4), triangles);
@@ -99,10 +105,7 @@ int main(void)
     /* rttraceq.s: the hit in child 0; 4-byte aligned nodes; child 1 an inner node past the end of RAM */
     start();
     rd = traceq(qnodes, triangles);
-    report("traceq");
-    t = rti2_get_t_max();
-    memcpy(&t_bits, &t, sizeof t_bits);
-    printf("traceq rd %lu t_max %08lx primitive %lu\n", rd, (unsigned long)t_bits, (unsigned long)rti2_get_primitive());
+    report_hit("traceq", rd);
 
     start();
     rd = traceq((const rtitrace_qnode *)((uintptr_t)qnodes + 2), triangles);
