@@ -26,18 +26,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from xrti.dse import schedule, xrtitrace  # noqa: E402
 from xrti.numerics import xrti2_core, xrtitrace_core  # noqa: E402
-from xrti.render.scene import build_scene, qnodes  # noqa: E402
+from xrti.render.scene import build_scene, primary_rays, qnodes  # noqa: E402
 
 EXITS = xrti2_core.triangle_exit_names()
-
-
-def primary_rays(header) -> np.ndarray:
-    """fp32 rays (origin, direction, t_max = +inf) through the pixel centres."""
-    width, height = int(header["width"]), int(header["height"])
-    y, x = np.mgrid[0:height, 0:width].reshape(2, -1).astype(np.float32) + np.float32(0.5)
-    direction = header["corner"] + x[:, None] * header["du"] + y[:, None] * header["dv"] - header["eye"]
-    return np.column_stack([np.tile(header["eye"], (len(x), 1)), direction,
-                            np.full(len(x), np.inf)]).astype(np.float32)
 
 
 def shadow_rays(header, rays, record, triangles) -> np.ndarray:

@@ -122,10 +122,7 @@ def test_walks_on_quantized_nodes_record_the_same_hits(scenes, seed):
 def test_primary_rays_of_the_meshes_hit_the_same_triangles(name):
     """Every pixel's primary ray of a 48x48 frame, through the scene image's two node arrays."""
     image = scene.build_scene(name, 48, 48)
-    h = image.header[0]
-    y, x = np.mgrid[0:48, 0:48].reshape(2, -1).astype(np.float32) + np.float32(0.5)
-    direction = h["corner"] + x[:, None] * h["du"] + y[:, None] * h["dv"] - h["eye"]
-    rays = np.column_stack([np.tile(h["eye"], (len(x), 1)), direction, np.full(len(x), np.inf)]).astype(np.float32)
+    rays = scene.primary_rays(image.header[0])
     q = scene.qnodes(image.bvh2)
     triangles = image.triangles.reshape(-1, 9).view(np.uint32)
     rd = _same_hits(rays.view(np.uint32), image.bvh2.view(np.uint32).reshape(-1, 16), q.view(np.uint32).reshape(-1, 9),

@@ -201,3 +201,13 @@ def build_scene(name: str, width: int, height: int) -> Scene:
     order = tree.order
     return Scene(header, bvh2, nodes, triangles[order], vertex_normals(mesh)[order].astype(np.float32),
                  albedo[order].astype(np.float32))
+
+
+def primary_rays(header) -> np.ndarray:
+    """(width x height, 7) fp32 rays (origin, direction, t_max = +inf) through the pixel centres of a
+    scene header, row by row."""
+    width, height = int(header["width"]), int(header["height"])
+    y, x = np.mgrid[0:height, 0:width].reshape(2, -1).astype(np.float32) + np.float32(0.5)
+    direction = header["corner"] + x[:, None] * header["du"] + y[:, None] * header["dv"] - header["eye"]
+    return np.column_stack([np.tile(header["eye"], (len(x), 1)), direction,
+                            np.full(len(x), np.inf)]).astype(np.float32)
