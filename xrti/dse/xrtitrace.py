@@ -199,13 +199,9 @@ def step_table(units, catalogue: schedule.Catalogue) -> dict[str, int]:
     return table | {"end": fsm.verdict + fsm.output}
 
 
-def design_id(units) -> str:
-    return f"{VARIANT}:free:" + ":".join(u.label for u in units if u.kind in xrti2.KINDS)
-
-
-def rows(units, catalogue: schedule.Catalogue, label: str | None = None) -> list[list[str]]:
+def rows(units, catalogue: schedule.Catalogue, label: str) -> list[list[str]]:
     """spec/cycles.csv rows (table, variant, key, cycles, source) of the rtitrace_step table."""
-    source = (f"rti dse design {label or design_id(units)}: free schedule of xrti/dse/xrtitrace.py on "
+    source = (f"rti dse design {label}: free schedule of xrti/dse/xrtitrace.py on "
               f"spec/units.toml, area proxy {area(units):.2f} (stack of {stack_entries()} entries "
               f"{stack_area():.2f})")
     return [[TABLE, VARIANT, key, str(cycles), source] for key, cycles in step_table(units, catalogue).items()]
