@@ -33,7 +33,10 @@ class Design:
 
     @property
     def id(self) -> str:
-        return f"{self.variant}:free:" + ":".join(u.label for u in self.units if u.kind in KINDS)
+        """sweep.Design's id of the free-scheduled design (sweep.parse_design reads it back)."""
+        from xrti.dse import sweep  # sweep imports this module
+
+        return sweep.Design(self.variant, "free", self.units).id
 
     @property
     def ports(self) -> int:
