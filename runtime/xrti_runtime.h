@@ -26,6 +26,13 @@ int xrti_host_open(const char *path);
 long xrti_host_read(int fd, void *buf, size_t len);
 long xrti_host_read_all(int fd, void *buf, size_t len); /* until len bytes or end of file: the bytes read */
 long xrti_host_write(int fd, const void *buf, size_t len);
+/* The batch programs' loop: every record of in, `chunk` at a time into inputs, through
+ * each(input, output), the chunk's outputs written to out. Returns the records done, or
+ * XRTI_HOST_PARTIAL_RECORD (in is not a whole number of records; the earlier chunks are written)
+ * or XRTI_HOST_WRITE_FAILED. */
+enum { XRTI_HOST_PARTIAL_RECORD = -1, XRTI_HOST_WRITE_FAILED = -2 };
+long xrti_host_each_record(int in, int out, void *inputs, size_t input_size, void *outputs, size_t output_size,
+                           size_t chunk, void (*each)(const void *input, void *output));
 int xrti_host_close(int fd);
 
 /* `size` bytes for the rest of the run, 16-byte aligned and not cleared; 0 if the heap is full.

@@ -14,8 +14,9 @@ static rti_block inputs[CHUNK];
 static uint32_t outputs[CHUNK][4];
 
 #ifdef RTI_RTL_ENCODINGS
-static void intersect(const rti_block *input, uint32_t output[4])
+static void intersect(const void *input, void *out)
 {
+    uint32_t *output = out;
     rti_rtl_load(input);
     output[0] = rti_test();
     output[1] = output[2] = output[3] = 0x7FC00000u; /* the RTL has no readback */
@@ -27,8 +28,9 @@ static uint32_t bits(float f)
     return v.u;
 }
 
-static void intersect(const rti_block *input, uint32_t output[4])
+static void intersect(const void *input, void *out)
 {
+    uint32_t *output = out;
     rti_load(input);
     output[0] = rti_test();
     output[1] = bits(rti_get_t());
@@ -48,19 +50,13 @@ int main(int argc, char **argv)
         printf("batch: cannot open %s\n", in < 0 ? argv[1] : argv[2]);
         return 2;
     }
-    long got, total = 0;
-    while ((got = xrti_host_read_all(in, inputs, sizeof inputs)) > 0) {
-        if (got % sizeof inputs[0]) {
-            printf("batch: %s is not a whole number of 60-byte vectors\n", argv[1]);
-            return 2;
-        }
-        long n = got / (long)sizeof inputs[0];
-        for (long i = 0; i < n; i++)
-            intersect(&inputs[i], outputs[i]);
-        if (xrti_host_write(out, outputs, n * sizeof outputs[0]) != n * (long)sizeof outputs[0])
-            return 3;
-        total += n;
+    long total = xrti_host_each_record(in, out, inputs, sizeof inputs[0], outputs, sizeof outputs[0], CHUNK, intersect);
+    if (total == XRTI_HOST_PARTIAL_RECORD) {
+        printf("batch: %s is not a whole number of 60-byte vectors\n", argv[1]);
+        return 2;
     }
+    if (total < 0)
+        return 3;
     xrti_host_close(in);
     xrti_host_close(out);
     printf("batch: %ld vectors\n", total);

@@ -22,7 +22,9 @@ static uint32_t outputs[CHUNK][17];
 static rti2_node node;
 static rti2_state_block block;
 
-static uint32_t run(char mode, const struct record *r)
+static char mode;
+
+static uint32_t run(const struct record *r)
 {
     rti2_load_ray(&r->ray);
     if (mode == 'n') {
@@ -33,34 +35,34 @@ static uint32_t run(char mode, const struct record *r)
     return mode == 't' ? rti2_closest_hit(triangle, r->primitive) : rti2_any_hit(triangle, r->primitive);
 }
 
+/* One record: x[rd], then the state block rtsave writes after the test. */
+static void test(const void *input, void *out)
+{
+    uint32_t *output = out;
+    output[0] = run(input);
+    rti2_save(&block);
+    memcpy(&output[1], block.word, sizeof block.word);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 4 || (strcmp(argv[1], "node") && strcmp(argv[1], "tri") && strcmp(argv[1], "any"))) {
         printf("usage: xrti2_batch.elf node|tri|any IN OUT\n");
         return 2;
     }
-    char mode = argv[1][0];
+    mode = argv[1][0];
     int in = xrti_host_open(argv[2]), out = xrti_host_create(argv[3]);
     if (in < 0 || out < 0) {
         printf("xrti2_batch: cannot open %s\n", in < 0 ? argv[2] : argv[3]);
         return 2;
     }
-    long got, total = 0;
-    while ((got = xrti_host_read_all(in, inputs, sizeof inputs)) > 0) {
-        if (got % sizeof inputs[0]) {
-            printf("xrti2_batch: %s is not a whole number of 96-byte records\n", argv[2]);
-            return 2;
-        }
-        long n = got / (long)sizeof inputs[0];
-        for (long i = 0; i < n; i++) {
-            outputs[i][0] = run(mode, &inputs[i]);
-            rti2_save(&block);
-            memcpy(&outputs[i][1], block.word, sizeof block.word);
-        }
-        if (xrti_host_write(out, outputs, n * sizeof outputs[0]) != n * (long)sizeof outputs[0])
-            return 3;
-        total += n;
+    long total = xrti_host_each_record(in, out, inputs, sizeof inputs[0], outputs, sizeof outputs[0], CHUNK, test);
+    if (total == XRTI_HOST_PARTIAL_RECORD) {
+        printf("xrti2_batch: %s is not a whole number of 96-byte records\n", argv[2]);
+        return 2;
     }
+    if (total < 0)
+        return 3;
     xrti_host_close(in);
     xrti_host_close(out);
     printf("xrti2_batch: %ld records\n", total);

@@ -18,7 +18,7 @@ static union {
     rti2_node bvh2[MAX_NODES]; /* 64-byte aligned */
     rtitrace_qnode quantized[MAX_NODES];
 } nodes;
-static int quantized;
+static int any_hit, quantized;
 static rti_triangle triangles[MAX_TRIANGLES];
 static rti2_ray rays[CHUNK];
 static uint32_t outputs[CHUNK][17];
@@ -39,6 +39,19 @@ static int load_scene(const char *path)
     return xrti_host_close(in);
 }
 
+/* One ray: x[rd] of its walk, then the state block rtsave writes after it. */
+static void walk(const void *ray, void *out)
+{
+    uint32_t *output = out;
+    rti2_load_ray(ray);
+    if (quantized)
+        output[0] = any_hit ? rtitrace_any_hit_q(nodes.quantized, triangles) : rtitrace_closest_hit_q(nodes.quantized, triangles);
+    else
+        output[0] = any_hit ? rtitrace_any_hit(nodes.bvh2, triangles) : rtitrace_closest_hit(nodes.bvh2, triangles);
+    rti2_save(&block);
+    memcpy(&output[1], block.word, sizeof block.word);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 5 || (strcmp(argv[1], "trace") && strcmp(argv[1], "occ") && strcmp(argv[1], "traceq") &&
@@ -46,7 +59,7 @@ int main(int argc, char **argv)
         printf("usage: xrtitrace_batch.elf trace|occ|traceq|occq SCENE RAYS OUT\n");
         return 2;
     }
-    int any_hit = argv[1][0] == 'o';
+    any_hit = argv[1][0] == 'o';
     quantized = argv[1][strlen(argv[1]) - 1] == 'q';
     if (load_scene(argv[2]) < 0) {
         printf("xrtitrace_batch: %s is not a scene of at most %d nodes and %d triangles\n", argv[2], MAX_NODES,
@@ -58,27 +71,13 @@ int main(int argc, char **argv)
         printf("xrtitrace_batch: cannot open %s\n", in < 0 ? argv[3] : argv[4]);
         return 2;
     }
-    long got, total = 0;
-    while ((got = xrti_host_read_all(in, rays, sizeof rays)) > 0) {
-        if (got % sizeof rays[0]) {
-            printf("xrtitrace_batch: %s is not a whole number of 28-byte rays\n", argv[3]);
-            return 2;
-        }
-        long n = got / (long)sizeof rays[0];
-        for (long i = 0; i < n; i++) {
-            rti2_load_ray(&rays[i]);
-            if (quantized)
-                outputs[i][0] = any_hit ? rtitrace_any_hit_q(nodes.quantized, triangles)
-                                        : rtitrace_closest_hit_q(nodes.quantized, triangles);
-            else
-                outputs[i][0] = any_hit ? rtitrace_any_hit(nodes.bvh2, triangles) : rtitrace_closest_hit(nodes.bvh2, triangles);
-            rti2_save(&block);
-            memcpy(&outputs[i][1], block.word, sizeof block.word);
-        }
-        if (xrti_host_write(out, outputs, n * sizeof outputs[0]) != n * (long)sizeof outputs[0])
-            return 3;
-        total += n;
+    long total = xrti_host_each_record(in, out, rays, sizeof rays[0], outputs, sizeof outputs[0], CHUNK, walk);
+    if (total == XRTI_HOST_PARTIAL_RECORD) {
+        printf("xrtitrace_batch: %s is not a whole number of 28-byte rays\n", argv[3]);
+        return 2;
     }
+    if (total < 0)
+        return 3;
     xrti_host_close(in);
     xrti_host_close(out);
     printf("xrtitrace_batch: %ld rays\n", total);
